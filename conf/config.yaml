@@ -1,0 +1,19 @@
+# hipstudy default configuration: one case of the Askari et al. (2015) CoC hip model.
+# Every key is documented in README.md ("Configuration keys"); units are in the names.
+defaults:
+  - implant: default
+  - material: alumina
+  - contact: lankarani_nikravesh
+  - friction: dry
+  - gait: iso14242_1
+  - initial: top
+  - solver: rkf45
+  - analysis: default
+  - cluster: local
+  - _self_
+
+gravity_m_s2: 9.81
+
+study:
+  name: default
+  store: results/${study.name}.zarr

@@ -1,0 +1,6 @@
+# Low-friction case of the paper: 1000x lower than dry, Stribeck law.
+law: stribeck
+static: 0.00015
+dynamic: 0.0001
+stribeck_velocity_m_s: 0.01
+regularization_velocity_m_s: 0.001

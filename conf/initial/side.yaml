@@ -1,0 +1,7 @@
+# Initial head-centre position relative to the cup centre, at rest.
+# relative: true means x_mm and y_mm are fractions of the radial clearance.
+x_mm: 0.0489
+y_mm: 0.01
+vx_m_s: 0.0
+vy_m_s: 0.0
+relative: false

@@ -1,0 +1,6 @@
+# Near the dome at 0.998 of the clearance, for clearance sweeps.
+x_mm: 0.0
+y_mm: 0.998
+vx_m_s: 0.0
+vy_m_s: 0.0
+relative: true

@@ -1,0 +1,84 @@
+"""Compose the default config plus Hydra overrides, turning Hydra's errors into one sentence."""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+from hydra import compose as hydra_compose
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
+from omegaconf import DictConfig
+
+from hipstudy.config.validate import validate
+from hipstudy.errors import ConfigError
+
+CONFIG_NAME = "config"
+
+
+def config_dir() -> Path:
+    """The Hydra config tree: ``$HIPSTUDY_CONF`` or ``conf/`` at the repository root."""
+    env = os.environ.get("HIPSTUDY_CONF")
+    path = Path(env) if env else Path(__file__).resolve().parents[2] / "conf"
+    if not (path / f"{CONFIG_NAME}.yaml").is_file():
+        raise ConfigError(
+            f"HIPSTUDY_CONF={path}: no {CONFIG_NAME}.yaml there; point it at hipstudy's conf/."
+        )
+    return path
+
+
+def _explain(exc: Exception, overrides: Sequence[str]) -> ConfigError:
+    text = str(exc)
+    missing = re.search(r"Could not find '([^/']+)/([^']+)'", text)
+    if missing:
+        group, option = missing.groups()
+        options = re.findall(r"^\t(\S+)$", text, flags=re.MULTILINE)
+        valid = ", ".join(options) if options else "see conf/" + group
+        return ConfigError(f"{group}={option}: unknown option; valid options are {valid}.")
+    unknown = re.search(r"Could not override '([^']+)'", text)
+    if unknown:
+        key = unknown.group(1)
+        value = next((o.split("=", 1)[1] for o in overrides if o.startswith(key + "=")), "?")
+        return ConfigError(f"{key}={value}: unknown config key; see README 'Configuration keys'.")
+    if "Ambiguous value" in text or isinstance(exc, OverrideParseException):
+        first = text.splitlines()[0]
+        return ConfigError(
+            f"{first.rstrip('.')}: a sweep (a,b,c) needs -m/--multirun, a list needs [a,b]."
+        )
+    return ConfigError(text.splitlines()[0])
+
+
+def compose(overrides: Sequence[str] = (), validated: bool = True) -> DictConfig:
+    """The default hipstudy config with Hydra ``overrides`` applied, validated.
+
+    Parameters
+    ----------
+    overrides : sequence of str
+        Hydra override strings, e.g. ``["implant.cup_radius_mm=20", "friction=low"]``.
+    validated : bool
+        Check every key against its valid range (see :func:`validate`).
+
+    Returns
+    -------
+    omegaconf.DictConfig
+
+    Raises
+    ------
+    ConfigError
+        One sentence naming the key, the value and what would be valid.
+    """
+    overrides = list(overrides)
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
+            cfg = hydra_compose(CONFIG_NAME, overrides=overrides)
+    except (MissingConfigException, ConfigCompositionException, OverrideParseException) as exc:
+        raise _explain(exc, overrides) from None
+    finally:
+        GlobalHydra.instance().clear()
+    if validated:
+        validate(cfg)
+    return cfg

@@ -1,0 +1,17 @@
+"""User-facing errors: one sentence naming the key, the value and what would be valid."""
+
+
+class HipstudyError(Exception):
+    """Base class of the errors hipstudy reports to a person without a traceback."""
+
+
+class ConfigError(HipstudyError, ValueError):
+    """A configuration value is invalid (names the key, the value and the valid range)."""
+
+
+class ProfileError(ConfigError):
+    """A gait profile (e.g. a user CSV) is malformed."""
+
+
+class StoreError(HipstudyError):
+    """A path is not a hipstudy store, or the store conflicts with the requested run."""

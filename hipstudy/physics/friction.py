@@ -1,0 +1,40 @@
+"""Modified Coulomb friction laws μ(v), selected by ``friction.law``.
+
+==========  ==========================================================================
+law         μ(v)
+==========  ==========================================================================
+stribeck    [μ_d + (μ_s - μ_d) exp(-(|v|/v_s)^2)] tanh(v / v_ε)   (default)
+coulomb     μ_d tanh(v / v_ε)
+none        0
+==========  ==========================================================================
+
+v is the sliding velocity of the contact points [m/s], v_s the Stribeck velocity and
+v_ε the regularisation velocity that replaces the sign function (below |v| ≈ v_ε the
+contact behaves as stuck). The friction force on the head is μ(v_t) f_n along -t.
+"""
+
+import math
+
+from numba import njit
+
+FRICTION_LAWS = {"none": 0, "coulomb": 1, "stribeck": 2}
+"""Law names and the integer codes the kernel switches on."""
+
+
+@njit(cache=True, nogil=True)
+def friction_coefficient(
+    sliding_velocity_m_s: float,
+    law: int,
+    static: float,
+    dynamic: float,
+    stribeck_velocity_m_s: float,
+    regularization_velocity_m_s: float,
+) -> float:
+    """Signed friction coefficient μ(v) [-] of law code ``law`` (see module docstring)."""
+    if law == 0:
+        return 0.0
+    direction = math.tanh(sliding_velocity_m_s / regularization_velocity_m_s)
+    if law == 1:
+        return dynamic * direction
+    ratio = sliding_velocity_m_s / stribeck_velocity_m_s
+    return (dynamic + (static - dynamic) * math.exp(-ratio * ratio)) * direction

@@ -1,0 +1,400 @@
+"""The numba kernel: adaptive embedded Runge-Kutta integration of the hip model.
+
+Everything in the step loop is compiled (``njit(nogil=True, cache=True)``) and
+allocation-free: the caller owns the state, counter, stage and output arrays, and the
+kernel can be called repeatedly with a step budget, so the Python driver checks the
+wall-clock guard between calls (numba cannot read a clock).
+
+Per accepted step the kernel
+
+* rejects a step that enters contact deeper than ``onset_tolerance_m`` and retries it
+  shorter (secant estimate of the onset), so the impact velocity δ̇⁻ is the penetration
+  rate at the true onset (Flores & Ambrósio 2010); δ̇⁻ is held for the contact episode;
+* lands on the gait profile's knots;
+* writes every output sample that falls in the step by quintic Hermite interpolation of
+  the position from (q, q̇, q̈) at both ends (local error O(h^6) in position, O(h^5) in
+  velocity: at least the order of the 4th-order pair member), then evaluates the
+  right-hand side at the sample for the accelerations and forces.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hipstudy.physics.contact import normal_force
+from hipstudy.physics.friction import friction_coefficient
+from hipstudy.physics.gait import profile_at
+
+# Indices into the float64 parameter vector.
+P_STIFFNESS = 0
+P_MASS = 1
+P_HEAD_RADIUS = 2
+P_CLEARANCE = 3
+P_RESTITUTION = 4
+P_IMPACT_FLOOR = 5
+P_ONSET_TOL = 6
+P_FRICTION_LAW = 7
+P_MU_STATIC = 8
+P_MU_DYNAMIC = 9
+P_STRIBECK_V = 10
+P_REGULARIZATION_V = 11
+P_GRAVITY = 12
+P_RTOL = 13
+P_ATOL_POS = 14
+P_ATOL_VEL = 15
+P_MAX_STEP = 16
+P_MIN_STEP = 17
+P_SAMPLE_DT = 18
+N_PARAMS = 19
+
+# Indices into the float64 integrator state (resumable between calls).
+S_TIME = 0
+S_X = 1
+S_Y = 2
+S_VX = 3
+S_VY = 4
+S_STEP = 5
+S_IMPACT_V = 6  # δ̇⁻ of the current contact episode, 0 when out of contact
+S_AX = 7  # acceleration at the current point (first stage of the next step)
+S_AY = 8
+N_STATE = 9
+
+# Indices into the int64 counters.
+C_ACCEPTED = 0
+C_REJECTED = 1
+C_RHS = 2
+C_IMPACTS = 3
+C_NEXT_SAMPLE = 4
+C_STARTED = 5
+N_COUNTERS = 6
+
+# Output channels, one column each.
+CHANNELS = (
+    "x", "y", "vx", "vy", "ax", "ay", "penetration", "penetration_rate", "normal_force",
+    "friction_force", "friction_coefficient", "sliding_velocity", "load_x", "load",
+    "flexion_rate",
+)
+N_CHANNELS = len(CHANNELS)
+
+# Status codes returned by :func:`advance`.
+STATUS_DONE = 0
+STATUS_BUDGET = 1
+STATUS_MIN_STEP = 2
+STATUS_NONFINITE = 3
+STATUS_DIVERGED = 4
+
+
+@njit(cache=True, nogil=True)
+def right_hand_side(t, x, y, vx, vy, impact_v, p, knots, values, slopes, period, omega_sine):
+    """Accelerations and contact quantities of the head at one state.
+
+    Returns
+    -------
+    tuple of float
+        (ẍ, ÿ [m/s^2], δ [m], δ̇ [m/s], f_n, f_t [N], μ [-], v_t [m/s], f_x, f_y [N],
+        ω [rad/s]). When out of an episode (``impact_v`` = 0) a penetrating state uses its
+        own penetration rate as trial δ̇⁻; all δ̇⁻ are floored.
+    """
+    r = math.sqrt(x * x + y * y)
+    if r > 0.0:
+        nx = x / r
+        ny = y / r
+    else:
+        nx = 0.0
+        ny = 1.0
+    tx = -ny
+    ty = nx
+    delta = r - p[P_CLEARANCE]
+    delta_rate = nx * vx + ny * vy
+    fx, fy, omega = profile_at(t, knots, values, slopes, period, omega_sine)
+    vt = tx * vx + ty * vy + p[P_HEAD_RADIUS] * omega
+    fn = 0.0
+    ft = 0.0
+    mu = 0.0
+    if delta > 0.0:
+        iv = impact_v if impact_v > 0.0 else delta_rate
+        iv = max(iv, p[P_IMPACT_FLOOR])
+        fn = normal_force(delta, delta_rate, iv, p[P_STIFFNESS], p[P_RESTITUTION])
+        mu = friction_coefficient(
+            vt, int(p[P_FRICTION_LAW]), p[P_MU_STATIC], p[P_MU_DYNAMIC], p[P_STRIBECK_V],
+            p[P_REGULARIZATION_V],
+        )
+        ft = mu * fn
+    inv_m = 1.0 / p[P_MASS]
+    ax = (fx - fn * nx - ft * tx) * inv_m
+    ay = (fy - fn * ny - ft * ty) * inv_m - p[P_GRAVITY]
+    return ax, ay, delta, delta_rate, fn, ft, mu, vt, fx, fy, omega
+
+
+@njit(cache=True, nogil=True)
+def next_breakpoint(t, knots, period):
+    """The first profile knot strictly after ``t`` (+inf if none)."""
+    n = knots.size
+    eps = 1e-12 * max(1.0, abs(t))
+    if period > 0.0:
+        base = knots[0] + math.floor((t - knots[0]) / period) * period
+        for k in range(2):
+            for i in range(n):
+                tb = base + k * period + (knots[i] - knots[0])
+                if tb > t + eps:
+                    return tb
+        return math.inf
+    for i in range(n):
+        if knots[i] > t + eps:
+            return knots[i]
+    return math.inf
+
+
+@njit(cache=True, nogil=True)
+def _write_sample(out, row, ts, x, y, vx, vy, impact_v, p, knots, values, slopes, period,
+                  omega_sine):
+    ax, ay, delta, drate, fn, ft, mu, vt, fx, fy, om = right_hand_side(
+        ts, x, y, vx, vy, impact_v, p, knots, values, slopes, period, omega_sine)
+    out[row, 0] = x
+    out[row, 1] = y
+    out[row, 2] = vx
+    out[row, 3] = vy
+    out[row, 4] = ax
+    out[row, 5] = ay
+    out[row, 6] = delta
+    out[row, 7] = drate
+    out[row, 8] = fn
+    out[row, 9] = ft
+    out[row, 10] = mu
+    out[row, 11] = vt
+    out[row, 12] = fx
+    out[row, 13] = fy
+    out[row, 14] = om
+
+
+@njit(cache=True, nogil=True)
+def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
+    """Quintic Hermite position and velocity at fraction ``s`` of a step of length ``h``."""
+    s2 = s * s
+    s3 = s2 * s
+    s4 = s3 * s
+    s5 = s4 * s
+    h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5
+    h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5
+    h2 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5)
+    h3 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5
+    h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5
+    h5 = 0.5 * (s3 - 2.0 * s4 + s5)
+    d0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4
+    d1 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4
+    d2 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4)
+    d3 = 30.0 * s2 - 60.0 * s3 + 30.0 * s4
+    d4 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4
+    d5 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4)
+    q = h0 * q0 + h1 * h * v0 + h2 * h * h * a0 + h3 * q1 + h4 * h * v1 + h5 * h * h * a1
+    v = (d0 * q0 + d3 * q1) / h + d1 * v0 + d4 * v1 + h * (d2 * a0 + d5 * a1)
+    return q, v
+
+
+@njit(cache=True, nogil=True)
+def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
+            tab_a, tab_b, tab_e, tab_c, stages, state, counters, out):
+    """Integrate from ``state`` to ``t_end`` [s] or until ``step_budget`` steps are spent.
+
+    Parameters
+    ----------
+    t_end : float
+        End time [s].
+    step_budget : int
+        Maximum number of step attempts in this call (the driver loops).
+    p : ndarray (N_PARAMS,)
+        Model and solver parameters, indexed by the ``P_*`` constants.
+    knots, values, slopes, period, omega_sine
+        The gait profile (see :func:`hipstudy.physics.gait.profile_at`).
+    tab_a, tab_b, tab_e, tab_c : ndarray
+        Tableau: coupling matrix, propagated weights, error weights (b - b_embedded), nodes.
+    stages : ndarray (n_stages, 4)
+        Work array for the stage derivatives.
+    state : ndarray (N_STATE,)
+        Integrator state, updated in place.
+    counters : ndarray (N_COUNTERS,) of int64
+        Step counters and the next output row, updated in place.
+    out : ndarray (n_samples, N_CHANNELS)
+        Output samples on the uniform grid ``row * p[P_SAMPLE_DT]``; may have 0 rows.
+
+    Returns
+    -------
+    int
+        A ``STATUS_*`` code.
+    """
+    n_stages = tab_c.size
+    n_out = out.shape[0]
+    sample_dt = p[P_SAMPLE_DT]
+    clearance = p[P_CLEARANCE]
+    rtol = p[P_RTOL]
+    atol_q = p[P_ATOL_POS]
+    atol_v = p[P_ATOL_VEL]
+    t = state[S_TIME]
+    x = state[S_X]
+    y = state[S_Y]
+    vx = state[S_VX]
+    vy = state[S_VY]
+    h = state[S_STEP]
+    impact_v = state[S_IMPACT_V]
+    if counters[C_STARTED] == 0:
+        ax, ay, _, _, _, _, _, _, _, _, _ = right_hand_side(
+            t, x, y, vx, vy, impact_v, p, knots, values, slopes, period, omega_sine)
+        counters[C_RHS] += 1
+        state[S_AX] = ax
+        state[S_AY] = ay
+        counters[C_STARTED] = 1
+        row = counters[C_NEXT_SAMPLE]
+        if row < n_out and abs(row * sample_dt - t) <= 1e-12:
+            _write_sample(out, row, t, x, y, vx, vy, impact_v, p, knots, values, slopes,
+                          period, omega_sine)
+            counters[C_NEXT_SAMPLE] = row + 1
+    ax = state[S_AX]
+    ay = state[S_AY]
+    status = STATUS_BUDGET
+    attempts = 0
+    while True:
+        if t >= t_end:
+            status = STATUS_DONE
+            break
+        if attempts >= step_budget:
+            break
+        attempts += 1
+        h = min(h, p[P_MAX_STEP])
+        t_stop = min(t_end, next_breakpoint(t, knots, period))
+        lands = False
+        if t + h >= t_stop - 1e-14 * max(1.0, abs(t)):
+            h = t_stop - t
+            lands = True
+        if h < p[P_MIN_STEP] and not lands:
+            status = STATUS_MIN_STEP
+            break
+        # Stages: stage 0 is the derivative at the current point.
+        stages[0, 0] = vx
+        stages[0, 1] = vy
+        stages[0, 2] = ax
+        stages[0, 3] = ay
+        for s in range(1, n_stages):
+            sx = x
+            sy = y
+            svx = vx
+            svy = vy
+            for j in range(s):
+                a = tab_a[s, j] * h
+                if a != 0.0:
+                    sx += a * stages[j, 0]
+                    sy += a * stages[j, 1]
+                    svx += a * stages[j, 2]
+                    svy += a * stages[j, 3]
+            sax, say, _, _, _, _, _, _, _, _, _ = right_hand_side(
+                t + tab_c[s] * h, sx, sy, svx, svy, impact_v, p, knots, values, slopes,
+                period, omega_sine)
+            stages[s, 0] = svx
+            stages[s, 1] = svy
+            stages[s, 2] = sax
+            stages[s, 3] = say
+        counters[C_RHS] += n_stages - 1
+        nx_ = x
+        ny_ = y
+        nvx = vx
+        nvy = vy
+        ex = 0.0
+        ey = 0.0
+        evx = 0.0
+        evy = 0.0
+        for s in range(n_stages):
+            b = tab_b[s] * h
+            e = tab_e[s] * h
+            nx_ += b * stages[s, 0]
+            ny_ += b * stages[s, 1]
+            nvx += b * stages[s, 2]
+            nvy += b * stages[s, 3]
+            ex += e * stages[s, 0]
+            ey += e * stages[s, 1]
+            evx += e * stages[s, 2]
+            evy += e * stages[s, 3]
+        err = max(
+            abs(ex) / (atol_q + rtol * max(abs(x), abs(nx_))),
+            abs(ey) / (atol_q + rtol * max(abs(y), abs(ny_))),
+            abs(evx) / (atol_v + rtol * max(abs(vx), abs(nvx))),
+            abs(evy) / (atol_v + rtol * max(abs(vy), abs(nvy))),
+        )
+        if not math.isfinite(err):
+            if h <= p[P_MIN_STEP]:
+                status = STATUS_NONFINITE
+                break
+            h *= 0.1
+            counters[C_REJECTED] += 1
+            continue
+        if err > 1.0:
+            h *= max(0.2, 0.9 * err ** -0.2)
+            counters[C_REJECTED] += 1
+            continue
+        new_delta = math.sqrt(nx_ * nx_ + ny_ * ny_) - clearance
+        old_delta = math.sqrt(x * x + y * y) - clearance
+        if impact_v == 0.0 and new_delta > p[P_ONSET_TOL]:
+            # Entered contact too deep: retry shorter, aiming at half the tolerance.
+            target = 0.5 * p[P_ONSET_TOL]
+            frac = (target - old_delta) / (new_delta - old_delta) if old_delta < 0.0 else 0.5
+            h *= min(0.9, max(0.05, frac))
+            counters[C_REJECTED] += 1
+            continue
+        if new_delta > clearance:
+            status = STATUS_DIVERGED
+            break
+        # Accept.
+        t_new = t_stop if lands else t + h
+        old_impact_v = impact_v
+        if new_delta > 0.0:
+            if impact_v == 0.0:
+                n_r = math.sqrt(nx_ * nx_ + ny_ * ny_)
+                onset_rate = (nx_ * nvx + ny_ * nvy) / n_r
+                impact_v = max(onset_rate, p[P_IMPACT_FLOOR])
+                counters[C_IMPACTS] += 1
+        else:
+            impact_v = 0.0
+        nax, nay, _, _, _, _, _, _, _, _, _ = right_hand_side(
+            t_new, nx_, ny_, nvx, nvy, impact_v, p, knots, values, slopes, period, omega_sine)
+        counters[C_RHS] += 1
+        # Dense output on the uniform grid inside (t, t_new].
+        row = counters[C_NEXT_SAMPLE]
+        sample_iv = old_impact_v if old_impact_v > 0.0 else impact_v
+        while row < n_out and row * sample_dt <= t_new + 1e-13:
+            ts = row * sample_dt
+            sfrac = (ts - t) / h
+            qx, qvx = _hermite5(sfrac, h, x, vx, ax, nx_, nvx, nax)
+            qy, qvy = _hermite5(sfrac, h, y, vy, ay, ny_, nvy, nay)
+            _write_sample(out, row, ts, qx, qy, qvx, qvy, sample_iv, p, knots, values,
+                          slopes, period, omega_sine)
+            counters[C_RHS] += 1
+            row += 1
+        counters[C_NEXT_SAMPLE] = row
+        t = t_new
+        x = nx_
+        y = ny_
+        vx = nvx
+        vy = nvy
+        ax = nax
+        ay = nay
+        counters[C_ACCEPTED] += 1
+        h *= min(5.0, 0.9 * err ** -0.2) if err > 1e-10 else 5.0
+    state[S_TIME] = t
+    state[S_X] = x
+    state[S_Y] = y
+    state[S_VX] = vx
+    state[S_VY] = vy
+    state[S_STEP] = h
+    state[S_IMPACT_V] = impact_v
+    state[S_AX] = ax
+    state[S_AY] = ay
+    return status
+
+
+def new_state(x: float, y: float, vx: float, vy: float, t: float = 0.0,
+              first_step_s: float = 1e-7) -> np.ndarray:
+    """A fresh integrator state at (t, q, q̇), out of contact."""
+    state = np.zeros(N_STATE)
+    state[[S_TIME, S_X, S_Y, S_VX, S_VY, S_STEP]] = t, x, y, vx, vy, first_step_s
+    return state

@@ -16,6 +16,7 @@ from hipstudy.errors import ConfigError
 from hipstudy.physics.friction import FRICTION_LAWS
 
 GAIT_NAMES = ("iso14242_1", "constant", "csv")
+SOLVER_METHODS = ("rkf45", "dopri54")
 
 
 @dataclass(frozen=True)
@@ -117,6 +118,8 @@ def validate(cfg: DictConfig) -> None:
         raise _fail("friction.law", fr.law, "one of " + ", ".join(FRICTION_LAWS))
     if fr.law == "stribeck" and fr.static < fr.dynamic:
         raise _fail("friction.static", fr.static, f">= friction.dynamic ({fr.dynamic:g})")
+    if cfg.solver.method not in SOLVER_METHODS:
+        raise _fail("solver.method", cfg.solver.method, "one of " + ", ".join(SOLVER_METHODS))
     if cfg.gait.name not in GAIT_NAMES:
         raise _fail("gait.name", cfg.gait.name, "one of " + ", ".join(GAIT_NAMES))
     for key in ("gait.period_s", "gait.load_n", "gait.load_x_n", "gait.load_scale",

@@ -41,6 +41,10 @@ class Integration:
         Why it failed ('' when ok).
     state : ndarray
         Final integrator state (resumable).
+    lyapunov_exponent_per_s : float
+        Largest Lyapunov exponent [1/s] by the two-trajectory method (NaN if not asked).
+    lyapunov_intervals : int
+        Renormalisation intervals averaged into it.
     """
 
     times_s: np.ndarray
@@ -53,6 +57,8 @@ class Integration:
     status: str
     error: str
     state: np.ndarray
+    lyapunov_exponent_per_s: float = np.nan
+    lyapunov_intervals: int = 0
 
 
 def kernel_parameters(case: Case) -> np.ndarray:
@@ -131,11 +137,90 @@ class Stepper:
             self.wall_time_s += time.perf_counter() - start
 
 
-def integrate(case: Case, tableau: Tableau = RKF45) -> Integration:
-    """Integrate ``case`` over its duration and sample it at ``case.sample_rate_hz``."""
+@dataclass(frozen=True)
+class LyapunovSettings:
+    """Two-trajectory (Benettin) estimate of the largest Lyapunov exponent.
+
+    Attributes
+    ----------
+    interval_s : float
+        Renormalisation interval [s].
+    perturbation_m : float
+        Initial separation of the twin's head centre [m] (split equally over x and y).
+    transient_fraction : float
+        Leading fraction of the duration whose growth is not averaged (the twin's
+        separation first aligns with the most expanding direction).
+    """
+
+    interval_s: float
+    perturbation_m: float
+    transient_fraction: float = 0.1
+
+
+LYAPUNOV_VELOCITY_SCALE_HZ = 1000.0
+"""Velocities enter the separation in units of clearance x 2π x this frequency [Hz], so a
+1 kHz vibration weighs its displacement and velocity alike (λ does not depend on it)."""
+
+
+def _separation(ref: np.ndarray, twin: np.ndarray, clearance_m: float) -> float:
+    v_scale = clearance_m * 2.0 * np.pi * LYAPUNOV_VELOCITY_SCALE_HZ
+    dq = (twin[[k.S_X, k.S_Y]] - ref[[k.S_X, k.S_Y]]) / clearance_m
+    dv = (twin[[k.S_VX, k.S_VY]] - ref[[k.S_VX, k.S_VY]]) / v_scale
+    return float(np.sqrt(np.sum(dq * dq) + np.sum(dv * dv)))
+
+
+def _lyapunov_run(stepper: Stepper, case: Case, settings: LyapunovSettings,
+                  tableau: Tableau, deadline: float) -> tuple[bool, float, int]:
+    """Advance ``stepper`` to the end in lockstep with a perturbed twin; return λ [1/s]."""
+    twin = Stepper(case, 0, tableau)
+    offset = settings.perturbation_m / np.sqrt(2.0)
+    twin.state[k.S_X] += offset
+    twin.state[k.S_Y] -= offset if twin.state[k.S_Y] > 0 else -offset
+    d0 = _separation(stepper.state, twin.state, case.clearance_m)
+    transient_end = settings.transient_fraction * case.duration_s
+    growth, counted, twin_ok, t, interval = 0.0, 0, True, 0.0, 0
+    while t < case.duration_s:
+        interval += 1
+        t = min(interval * settings.interval_s, case.duration_s)
+        if not stepper.run_until(t, deadline):
+            return False, np.nan, 0
+        twin_ok = twin_ok and twin.run_until(t, deadline)
+        if not twin_ok:
+            continue
+        d = _separation(stepper.state, twin.state, case.clearance_m)
+        full = interval * settings.interval_s <= case.duration_s * (1.0 + 1e-12)
+        if d > 0.0 and t > transient_end and full:
+            growth += np.log(d / d0)
+            counted += 1
+        scale = d0 / d if d > 0.0 else 1.0
+        for i in (k.S_X, k.S_Y, k.S_VX, k.S_VY):
+            twin.state[i] = stepper.state[i] + (twin.state[i] - stepper.state[i]) * scale
+        if d == 0.0:
+            twin.state[k.S_X] += offset
+        twin.counters[k.C_STARTED] = 0  # the stored first stage is stale after the shift
+    wall = twin.wall_time_s
+    stepper.wall_time_s += wall
+    exponent = growth / (counted * settings.interval_s) if twin_ok and counted else np.nan
+    return True, exponent, counted
+
+
+def integrate(case: Case, tableau: Tableau = RKF45,
+              lyapunov: LyapunovSettings | None = None) -> Integration:
+    """Integrate ``case`` over its duration and sample it at ``case.sample_rate_hz``.
+
+    With ``lyapunov`` settings a perturbed twin runs in lockstep (no output) and the
+    largest Lyapunov exponent [1/s] is estimated by the two-trajectory method,
+    renormalising the twin's separation every ``interval_s``; this costs about one more
+    simulation without output.
+    """
     n_samples = int(np.floor(case.duration_s * case.sample_rate_hz + 1e-9)) + 1
     stepper = Stepper(case, n_samples, tableau)
-    ok = stepper.run_until(case.duration_s, time.perf_counter() + case.wall_time_limit_s)
+    deadline = time.perf_counter() + case.wall_time_limit_s
+    exponent, intervals = np.nan, 0
+    if lyapunov is None:
+        ok = stepper.run_until(case.duration_s, deadline)
+    else:
+        ok, exponent, intervals = _lyapunov_run(stepper, case, lyapunov, tableau, deadline)
     c = stepper.counters
     return Integration(
         times_s=np.arange(n_samples) / case.sample_rate_hz,
@@ -148,4 +233,6 @@ def integrate(case: Case, tableau: Tableau = RKF45) -> Integration:
         status="ok" if ok else "failed",
         error=stepper.error,
         state=stepper.state.copy(),
+        lyapunov_exponent_per_s=exponent,
+        lyapunov_intervals=intervals,
     )

@@ -265,9 +265,15 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         h = min(h, p[P_MAX_STEP])
         t_stop = min(t_end, next_breakpoint(t, knots, period))
         lands = False
+        h_natural = h  # restored after a step shortened to land on t_stop
         if t + h >= t_stop - 1e-14 * max(1.0, abs(t)):
             h = t_stop - t
             lands = True
+            if h <= 1e-15 * max(1.0, abs(t)):
+                # Already there up to round-off: snap instead of taking a null step.
+                t = t_stop
+                h = h_natural
+                continue
         if h < p[P_MIN_STEP] and not lands:
             status = STATUS_MIN_STEP
             break
@@ -380,6 +386,8 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         ay = nay
         counters[C_ACCEPTED] += 1
         h *= min(5.0, 0.9 * err ** -0.2) if err > 1e-10 else 5.0
+        if lands:
+            h = max(h, h_natural)
     state[S_TIME] = t
     state[S_X] = x
     state[S_Y] = y

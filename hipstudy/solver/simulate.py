@@ -11,7 +11,7 @@ from hipstudy import __version__
 from hipstudy.config import build_case, compose
 from hipstudy.config.case import Case, resolved_yaml
 from hipstudy.solver import kernel as k
-from hipstudy.solver.integrate import Integration, integrate
+from hipstudy.solver.integrate import Integration, LyapunovSettings, integrate
 from hipstudy.solver.tableaux import TABLEAUX
 
 TIME_SERIES = {
@@ -104,12 +104,16 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     """
     cfg = _as_config(cfg_or_overrides)
     case = build_case(cfg)
-    run = integrate(case, TABLEAUX[cfg.solver.method])
+    lyapunov = None
+    if analyse and cfg.analysis.lyapunov:
+        lyapunov = LyapunovSettings(float(cfg.analysis.lyapunov_interval_s),
+                                    float(cfg.analysis.lyapunov_perturbation_m))
+    run = integrate(case, TABLEAUX[cfg.solver.method], lyapunov=lyapunov)
     ds = trajectory_dataset(case, run)
     ds.attrs["config_yaml"] = resolved_yaml(cfg)
     if analyse:
         from hipstudy.analysis.case import analyse_case
 
-        ds = analyse_case(ds, cfg, case)
+        ds = analyse_case(ds, cfg, run.lyapunov_exponent_per_s, run.lyapunov_intervals)
     return ds
 

@@ -8,6 +8,7 @@ import xarray as xr
 from omegaconf import DictConfig
 
 from hipstudy import __version__
+from hipstudy.analysis.case import analyse_case
 from hipstudy.config import build_case, compose
 from hipstudy.config.case import Case, resolved_yaml
 from hipstudy.solver import kernel as k
@@ -112,8 +113,6 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     ds = trajectory_dataset(case, run)
     ds.attrs["config_yaml"] = resolved_yaml(cfg)
     if analyse:
-        from hipstudy.analysis.case import analyse_case
-
         ds = analyse_case(ds, cfg, run.lyapunov_exponent_per_s, run.lyapunov_intervals)
     return ds
 

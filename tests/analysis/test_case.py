@@ -1,0 +1,48 @@
+"""The per-case analysis wired into simulate(): peak merging and the result variables."""
+
+import numpy as np
+import pytest
+
+import hipstudy
+from hipstudy.analysis.case import merge_peaks
+from hipstudy.analysis.spectrum import SqueakSpectrum
+
+
+def _spectrum(freqs, amps):
+    return SqueakSpectrum(np.empty(0), np.empty(0), np.array(freqs, float),
+                          np.array(amps, float), freqs[0])
+
+
+def test_merge_peaks_keeps_strongest_distinct_peaks():
+    # 1000 Hz in both components (0.5 % apart, inside the 1 % rule) counts once, with the
+    # larger amplitude; NaN padding is ignored and the output is NaN-padded to n_peaks.
+    x = _spectrum([1000.0, 3000.0, np.nan], [5.0, 1.0, np.nan])
+    y = _spectrum([1005.0, 2000.0, np.nan], [7.0, 2.0, np.nan])
+    freqs, amps = merge_peaks([x, y], 4)
+    np.testing.assert_array_equal(freqs[:3], [1005.0, 2000.0, 3000.0])
+    np.testing.assert_array_equal(amps[:3], [7.0, 2.0, 1.0])
+    assert np.isnan(freqs[3]) and np.isnan(amps[3])
+
+
+@pytest.fixture(scope="module")
+def short_case():
+    return hipstudy.simulate(["solver.duration_s=0.1", "analysis.n_peaks=4"])
+
+
+def test_simulate_adds_analysis_with_units(short_case):
+    ds = short_case
+    assert ds.sizes["peak"] == 4
+    for name in ("max_penetration", "peak_normal_force", "dominant_frequency",
+                 "peak_frequency", "lyapunov_exponent", "contact_fraction"):
+        assert "units" in ds[name].attrs, name
+    # The head is pushed into the dome by >= 300 N from t = 0: in contact ~always.
+    assert ds["contact_fraction"].item() > 0.99
+    assert ds["stick_fraction"].item() + ds["slip_fraction"].item() == pytest.approx(1.0)
+    # Stick is defined as in contact and |v_t| below the regularisation velocity (1 mm/s).
+    vt = np.abs(ds["sliding_velocity"].values)
+    assert np.all(vt[ds["stick"].values] < 1e-3)
+    assert ds["response_class"].item() in ("periodic", "quasi-periodic", "chaotic", "unresolved")
+    assert np.isfinite(ds["lyapunov_exponent"].item())
+    # The dominant frequency is the first merged peak and lies in the audible band.
+    assert ds["dominant_frequency"].item() == ds["peak_frequency"].values[0]
+    assert 300.0 <= ds["dominant_frequency"].item() <= 10000.0

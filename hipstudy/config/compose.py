@@ -10,6 +10,7 @@ from pathlib import Path
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
 from omegaconf import DictConfig
 
@@ -43,12 +44,29 @@ def _explain(exc: Exception, overrides: Sequence[str]) -> ConfigError:
         key = unknown.group(1)
         value = next((o.split("=", 1)[1] for o in overrides if o.startswith(key + "=")), "?")
         return ConfigError(f"{key}={value}: unknown config key; see README 'Configuration keys'.")
-    if "Ambiguous value" in text or isinstance(exc, OverrideParseException):
+    if "Ambiguous value" in text:
         first = text.splitlines()[0]
         return ConfigError(
             f"{first.rstrip('.')}: a sweep (a,b,c) needs -m/--multirun, a list needs [a,b]."
         )
+    if isinstance(exc, OverrideParseException):
+        bad = _unparsable(overrides)
+        return ConfigError(
+            f"{bad}: not a Hydra override ({text.splitlines()[0]}); write key=value, "
+            "a sweep a,b,c needs -m/--multirun, a list needs [a,b]."
+        )
     return ConfigError(text.splitlines()[0])
+
+
+def _unparsable(overrides: Sequence[str]) -> str:
+    """The first override Hydra's parser rejects (all of them if none alone fails)."""
+    parser = OverridesParser.create()
+    for override in overrides:
+        try:
+            parser.parse_overrides([override])
+        except OverrideParseException:
+            return override
+    return " ".join(overrides)
 
 
 def compose(overrides: Sequence[str] = (), validated: bool = True) -> DictConfig:

@@ -357,6 +357,16 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             if impact_v == 0.0:
                 n_r = math.sqrt(nx_ * nx_ + ny_ * ny_)
                 onset_rate = (nx_ * nvx + ny_ * nvy) / n_r
+                old_r = old_delta + clearance
+                if old_delta < 0.0 and old_r > 0.0:
+                    # The step ends up to onset_tolerance_m deep; under a load the rate there
+                    # exceeds the rate at δ = 0 by ~ δ̈ δ / δ̇. Take δ̇² linear in δ across the
+                    # step (exact for a constant normal acceleration) and evaluate it at δ = 0.
+                    old_rate = (x * vx + y * vy) / old_r
+                    frac = -old_delta / (new_delta - old_delta)
+                    onset_sq = old_rate * old_rate + frac * (
+                        onset_rate * onset_rate - old_rate * old_rate)
+                    onset_rate = math.sqrt(onset_sq) if onset_sq > 0.0 else 0.0
                 impact_v = max(onset_rate, p[P_IMPACT_FLOOR])
                 counters[C_IMPACTS] += 1
         else:

@@ -9,5 +9,8 @@ max_steps: 50000000
 # Simulated time: cycles x gait period, unless duration_s is set.
 cycles: 1
 duration_s: null
+# Keep only the last N gait cycles of the time series in the result (null: all). The
+# analysis (spectra, classification, Lyapunov) always uses the whole run.
+record_cycles: null
 sample_rate_hz: 50000.0
 wall_time_limit_s: 900.0

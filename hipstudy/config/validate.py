@@ -67,6 +67,7 @@ RULES = (
     Rule("solver.min_step_s", 0.0, open_low=True),
     Rule("solver.max_steps", 1, integer=True),
     Rule("solver.cycles", 1, integer=True),
+    Rule("solver.record_cycles", 1, integer=True, nullable=True),
     Rule("solver.duration_s", 0.0, open_low=True, nullable=True),
     Rule("solver.sample_rate_hz", 100.0, 1e7),
     Rule("solver.wall_time_limit_s", 0.0, open_low=True),

@@ -306,7 +306,8 @@ def test_translation_variables_and_fft_msd_match_direct_sums():
     direct_z = np.cumsum(phi * np.exp(1j * j * c[:, None]), axis=1)
     # The compiled kernel and its pure-Python twin give the same sums (rounding only).
     np.testing.assert_allclose(z, direct_z, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(translation_variables.py_func(phi, c), direct_z, atol=1e-12)
+    python_twin = getattr(translation_variables, "py_func", translation_variables)
+    np.testing.assert_allclose(python_twin(phi, c), direct_z, atol=1e-12)
     msd = mean_square_displacement(z, 30)
     direct = np.array(
         [[np.mean(np.abs(row[n:] - row[:-n]) ** 2) for n in range(1, 31)] for row in direct_z]

@@ -52,8 +52,13 @@ Decision rules (in order)
 6. K <= 0.2: ``quasi-periodic`` if ``line_fraction >= 0.9`` and the Lyapunov exponent
    (if given) is not positive; otherwise ``unresolved``.
 
-Limitation: the 0-1 test, like any data-only test, cannot tell measurement noise on an
-equilibrium from chaos; a Lyapunov exponent from the model resolves that case.
+Limitations: the 0-1 test, like any data-only test, cannot tell measurement noise on an
+equilibrium from chaos; a Lyapunov exponent from the model resolves that case. Without
+``forcing_period`` a smooth quasi-periodic series whose second frequency carries only a few
+per cent of the amplitude can recur within the 3 % tolerance after some cycles and is then
+called periodic (forced van der Pol at w = sqrt 2 without its forcing period: a period of
+12 forcing periods at mismatch 0.007); give the forcing period for forced systems, so that
+the stroboscopic section decides.
 """
 
 from __future__ import annotations

@@ -1,9 +1,11 @@
 """Lankarani-Nikravesh normal contact law, as a scalar function the kernel inlines."""
 
+import math
+
 from numba import njit
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def normal_force(
     penetration_m: float,
     penetration_rate_m_s: float,
@@ -39,5 +41,5 @@ def normal_force(
     if penetration_m <= 0.0:
         return 0.0
     damping = 0.75 * (1.0 - restitution * restitution) * penetration_rate_m_s / impact_velocity_m_s
-    force = stiffness * penetration_m * penetration_m**0.5 * (1.0 + damping)
+    force = stiffness * penetration_m * math.sqrt(penetration_m) * (1.0 + damping)
     return force if force > 0.0 else 0.0

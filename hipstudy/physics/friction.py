@@ -21,7 +21,7 @@ FRICTION_LAWS = {"none": 0, "coulomb": 1, "stribeck": 2}
 """Law names and the integer codes the kernel switches on."""
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def friction_coefficient(
     sliding_velocity_m_s: float,
     law: int,

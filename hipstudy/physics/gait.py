@@ -79,7 +79,7 @@ class GaitProfile:
         return self.knots_s, self.values, self.slopes, period, self.omega_sine_rad_s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def profile_at(t, knots, values, slopes, period, omega_sine):
     """(f_x, f_y, ω) at time ``t`` [s] by cubic Hermite interpolation of the table.
 

@@ -15,6 +15,12 @@ Per accepted step the kernel
   the position from (q, q̇, q̈) at both ends (local error O(h^6) in position, O(h^5) in
   velocity: at least the order of the 4th-order pair member), then evaluates the
   right-hand side at the sample for the accelerations and forces.
+
+Compilation choices (measured by ``benchmarks/kernel.py``): ``error_model="numpy"``, so a
+division does not carry a Python ZeroDivisionError check (a non-finite step is caught by
+the step control anyway), and the right-hand side and the gait profile are inlined at
+numba-IR level (``inline="always"``): as out-of-line calls with array arguments they cost
+argument marshalling and NRT reference counting at every stage, about 1.5x per step.
 """
 
 from __future__ import annotations
@@ -87,7 +93,7 @@ STATUS_NONFINITE = 3
 STATUS_DIVERGED = 4
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def right_hand_side(t, x, y, vx, vy, impact_v, p, knots, values, slopes, period, omega_sine):
     """Accelerations and contact quantities of the head at one state.
 
@@ -129,7 +135,7 @@ def right_hand_side(t, x, y, vx, vy, impact_v, p, knots, values, slopes, period,
     return ax, ay, delta, delta_rate, fn, ft, mu, vt, fx, fy, omega
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def next_breakpoint(t, knots, period):
     """The first profile knot strictly after ``t`` (+inf if none)."""
     n = knots.size
@@ -148,7 +154,7 @@ def next_breakpoint(t, knots, period):
     return math.inf
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _write_sample(out, row, ts, x, y, vx, vy, impact_v, p, knots, values, slopes, period,
                   omega_sine):
     ax, ay, delta, drate, fn, ft, mu, vt, fx, fy, om = right_hand_side(
@@ -170,7 +176,7 @@ def _write_sample(out, row, ts, x, y, vx, vy, impact_v, p, knots, values, slopes
     out[row, 14] = om
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
     """Quintic Hermite position and velocity at fraction ``s`` of a step of length ``h``."""
     s2 = s * s
@@ -194,7 +200,7 @@ def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
     return q, v
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             tab_a, tab_b, tab_e, tab_c, stages, state, counters, out):
     """Integrate from ``state`` to ``t_end`` [s] or until ``step_budget`` steps are spent.

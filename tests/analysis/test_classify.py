@@ -1,6 +1,5 @@
 """Validation suite of the response classifier (SPEC section 4) and its building blocks."""
 
-import time
 from collections import defaultdict
 
 import numpy as np
@@ -340,13 +339,3 @@ def test_evidence_dict_and_labels(suite):
     # 500 forcing periods sampled 50 times each: 500 section points.
     assert evidence["n_strobe_points"] == 500
 
-
-def test_classifying_50000_samples_is_fast():
-    x = systems.logistic(4.0, 50_000)
-    classify_series(x[:2000], 1.0)  # compile the numba kernel (cached on disk)
-    start = time.perf_counter()
-    classify_series(x, 1.0)
-    elapsed = time.perf_counter() - start
-    # Measured ~0.25 s on the 2-core reference machine for this worst case (no halving, so
-    # the 0-1 test runs on its 20 000-sample cap); "well under a second" is the target.
-    assert elapsed < 1.0

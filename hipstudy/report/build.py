@@ -1,0 +1,242 @@
+"""``build_report``: study stores → figures, audio, ``index.html``, ``report.md``, ``summary.csv``.
+
+Tables and comparison plots cover every case; per-case panels (one figure and one squeak
+WAV each) are drawn only for the cases chosen by ``cases`` or, by default, for up to
+:data:`DEFAULT_PANEL_LIMIT` cases spread over the grid, so large grids stay readable and
+fast.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from hipstudy.analysis.sound import write_squeak_wav
+from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ
+from hipstudy.errors import StoreError
+from hipstudy.report import compare
+from hipstudy.report.case_figures import (
+    PENETRATION_ACCELERATION_NOTE,
+    case_figure,
+    sample_rate_hz,
+)
+from hipstudy.report.comparison_figures import (
+    StudyTable,
+    choose_comparisons,
+    comparison_caption,
+    comparison_figure,
+)
+from hipstudy.report.content import CasePanel, FigureEntry, ReportContent, StudySection, provenance
+from hipstudy.report.data import (
+    MISSING,
+    case_dataset,
+    case_geometry,
+    case_label,
+    case_table,
+    check_study,
+    fixed_parameters,
+    format_value,
+    grid_axes,
+    is_numeric_axis,
+    open_store,
+    select_cases,
+)
+from hipstudy.report.html import write_html
+from hipstudy.report.markdown import write_markdown
+from hipstudy.report.style import save_figure
+
+DEFAULT_PANEL_LIMIT = 8
+"""Cases with per-case panels when no ``cases`` selection is given."""
+
+FIGURES_DIR = "figures"
+AUDIO_DIR = "audio"
+
+
+def _slug(text: str) -> str:
+    """A file-name-safe version of a label."""
+    return re.sub(r"[^A-Za-z0-9.]+", "_", text).strip("_") or "case"
+
+
+def _study_names(paths: Sequence[Path]) -> list[str]:
+    """Short unique study names from the store paths (``results/demo.zarr`` → ``demo``)."""
+    names = []
+    for path in paths:
+        stem = path.name.removesuffix(".zarr") or path.name
+        name, k = stem, 2
+        while name in names:
+            name, k = f"{stem}_{k}", k + 1
+        names.append(name)
+    return names
+
+
+def _section(name: str, path: str, ds: xr.Dataset) -> StudySection:
+    axes = grid_axes(ds)
+    table = case_table(ds)
+    counts = {s: int((table["status"] == s).sum()) for s in ("ok", "failed", MISSING)}
+    counts["total"] = len(table)
+    return StudySection(
+        name=name, path=path, axes=axes,
+        grid={a: [format_value(v) for v in ds[a].values] for a in axes},
+        fixed=fixed_parameters(ds, table, axes), provenance=provenance(ds),
+        counts=counts, table=table,
+    )
+
+
+def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: str,
+                out_dir: Path) -> CasePanel:
+    """Draw one case's figure and write its squeak WAV."""
+    label = case_label(row, section.axes)
+    slug = _slug(f"{prefix}{label}")
+    summary = (f"status {row['status']}, response class {row['response_class']}, dominant "
+               f"squeak {format_value(round(row['dominant_frequency_hz']))} Hz, max "
+               f"penetration {row['max_penetration_um']:.3g} µm")
+    if row["status"] != "ok":
+        summary = f"status {row['status']}: {row['error'] or 'no error recorded'}"
+    case = case_dataset(ds, row, section.axes)
+    finite = np.isfinite(np.asarray(case["ay"].values, dtype=float))
+    n_valid = finite.size if finite.all() else int(np.argmin(finite))
+    if n_valid < 64:
+        return CasePanel(label=prefix + label, summary=summary, figure=None, audio=None,
+                         note="No time series stored for this case (it failed before "
+                              "producing samples).")
+    fig = case_figure(case, case_geometry(case), f"{prefix}{label}", DEFAULT_BAND_HZ)
+    figure = save_figure(fig, out_dir / FIGURES_DIR / f"case_{slug}.png")
+    audio = write_squeak_wav(np.asarray(case["ay"].values, dtype=float)[:n_valid],
+                             sample_rate_hz(case), out_dir / AUDIO_DIR / f"{slug}.wav",
+                             band_hz=DEFAULT_BAND_HZ)
+    note = "" if n_valid == finite.size else (
+        f"Drawn up to the failure at t = {float(case['time'].values[n_valid - 1]):.4g} s.")
+    return CasePanel(label=prefix + label, summary=summary,
+                     figure=figure.relative_to(out_dir).as_posix(),
+                     audio=audio.relative_to(out_dir).as_posix(), note=note)
+
+
+def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
+                        paths: Sequence[str], out_dir: str | Path, cases: str | None = None,
+                        panel_limit: int = DEFAULT_PANEL_LIMIT) -> Path:
+    """Build the report from study Datasets already open (see :func:`build_report`).
+
+    Parameters
+    ----------
+    datasets : sequence of xarray.Dataset
+        Study Datasets; the first is the baseline of a comparison.
+    names, paths : sequence of str
+        Short name and source path of each study.
+    out_dir : str or pathlib.Path
+        Output folder (created).
+    cases : str, optional
+        Selection of the cases that get per-case panels (a pandas query over the
+        results-table columns, e.g. ``"friction == 'dry'"``).
+    panel_limit : int
+        Size of the default selection.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out_dir / "index.html"``.
+    """
+    out_dir = Path(out_dir)
+    for ds, name in zip(datasets, names, strict=True):
+        check_study(ds, name)
+    sections = [_section(n, p, ds) for n, p, ds in zip(names, paths, datasets, strict=True)]
+    shared = compare.shared_axes(names, [s.axes for s in sections])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / FIGURES_DIR).mkdir(exist_ok=True)
+
+    tables = [StudyTable(s.name, s.table, tuple(s.axes),
+                         tuple(a for a in s.axes if is_numeric_axis(ds, a)))
+              for s, ds in zip(sections, datasets, strict=True)]
+    numeric = [a for a in shared if all(a in t.numeric_axes for t in tables)]
+    comparisons = []
+    for chosen in choose_comparisons(shared, numeric):
+        fig = comparison_figure(tables, chosen)
+        path = save_figure(fig, out_dir / FIGURES_DIR / f"{chosen.slug}.png")
+        title = {"lines": "Squeak frequency and penetration vs {}",
+                 "strips": "Squeak frequency and penetration per {}",
+                 "classes": "Response classes over {}"}[chosen.kind].format(
+                     " × ".join(chosen.axes))
+        comparisons.append(FigureEntry(title, comparison_caption(chosen, len(tables)),
+                                       path.relative_to(out_dir).as_posix()))
+
+    panels = []
+    selected_total = 0
+    for section, ds in zip(sections, datasets, strict=True):
+        limit = max(1, panel_limit // len(sections))
+        chosen_rows = select_cases(section.table, cases, limit)
+        selected_total += len(chosen_rows)
+        prefix = f"{section.name}: " if len(sections) > 1 else ""
+        for _, row in chosen_rows.iterrows():
+            panels.append(_case_panel(ds, section, row, prefix, out_dir))
+    total = sum(s.counts["total"] for s in sections)
+    if cases is not None:
+        selection = f"Cases selected by --cases {cases!r}: {selected_total} of {total}."
+    else:
+        selection = (f"{selected_total} of {total} cases, spread evenly over the grid "
+                     f"(choose others with --cases).")
+
+    content = ReportContent(studies=sections, shared_axes=shared, comparisons=comparisons,
+                            panels=panels, panel_selection=selection,
+                            notes=[f"Penetration portrait: {PENETRATION_ACCELERATION_NOTE}."])
+    base = sections[0]
+    for other in sections[1:]:
+        pair = (base.name, other.name)
+        own = sorted((set(base.axes) | set(other.axes)) - set(shared))
+        content.differences[other.name] = compare.differences(
+            base.table, other.table, shared, pair, (base.fixed, other.fixed), own)
+        content.matched_tables[other.name] = compare.matched_cases(
+            base.table, other.table, shared, pair)
+
+    summary = pd.concat([s.table.assign(study=s.name) for s in sections], ignore_index=True)
+    if len(sections) == 1:
+        summary = summary.drop(columns="study")
+    else:
+        summary = summary[["study", *[c for c in summary.columns if c != "study"]]]
+    summary.to_csv(out_dir / "summary.csv", index=False)
+    write_markdown(content, out_dir / "report.md")
+    return write_html(content, out_dir / "index.html")
+
+
+def build_report(stores: list[str | Path], out_dir: str | Path,
+                 cases: str | None = None) -> Path:
+    """Write the comparison report of one or more study stores.
+
+    Parameters
+    ----------
+    stores : list of str or pathlib.Path
+        Study stores (``hipstudy run`` output); with more than one, the first is the
+        baseline and the others are compared with it on their shared grid axes.
+    out_dir : str or pathlib.Path
+        Output folder: ``index.html``, ``report.md``, ``summary.csv``, ``figures/*.png``,
+        ``audio/*.wav``.
+    cases : str, optional
+        Which cases get per-case panels and audio: a pandas query over the results-table
+        columns (``"friction == 'dry' and cup_radius_mm >= 16"``). Default: up to
+        :data:`DEFAULT_PANEL_LIMIT` cases spread over the grid.
+
+    Returns
+    -------
+    pathlib.Path
+        The written ``index.html``.
+
+    Raises
+    ------
+    StoreError
+        A store is not a hipstudy store or is empty, the compared stores share no swept
+        parameter, or ``cases`` is not a valid selection.
+
+    Examples
+    --------
+    >>> build_report(["results/demo.zarr"], "reports/demo")  # doctest: +SKIP
+    PosixPath('reports/demo/index.html')
+    """
+    if not stores:
+        raise StoreError("No store given; name at least one study store to report on.")
+    paths = [Path(s) for s in stores]
+    datasets = [open_store(p) for p in paths]
+    return build_from_datasets(datasets, _study_names(paths), [str(p) for p in paths],
+                               out_dir, cases)

@@ -1,0 +1,132 @@
+"""Comparing studies: shared axes, cases matched on them, and the differences worth saying.
+
+Studies are matched on the grid axes they share; the first study is the baseline. A
+difference is called out when a matched case changes status or response class, or its
+dominant squeak frequency or maximum penetration moves by more than
+:data:`RELATIVE_CHANGE`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from hipstudy.errors import StoreError
+from hipstudy.report.data import format_value
+
+RELATIVE_CHANGE = 0.05
+"""Relative change of a result above which a matched case is called out (5 %)."""
+
+MAX_LISTED = 30
+"""Differences listed one by one; the rest are counted."""
+
+COMPARED = (
+    ("dominant_frequency_hz", "dominant squeak frequency", "Hz", "{:.0f}"),
+    ("max_penetration_um", "max penetration", "µm", "{:.3g}"),
+)
+
+
+def shared_axes(names: Sequence[str], axes: Sequence[Sequence[str]]) -> list[str]:
+    """Grid axes common to every study, in the first study's order.
+
+    Raises
+    ------
+    StoreError
+        The studies share no axis.
+    """
+    common = [a for a in axes[0] if all(a in other for other in axes[1:])]
+    if not common:
+        described = "; ".join(f"{n}: {', '.join(a) or 'no axes'}"
+                              for n, a in zip(names, axes, strict=True))
+        raise StoreError(
+            f"The compared studies share no swept parameter ({described}); compare studies "
+            f"that sweep at least one common parameter."
+        )
+    return common
+
+
+def matched_cases(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
+                  names: tuple[str, str]) -> pd.DataFrame:
+    """Cases of two studies joined on the shared ``axes`` (columns suffixed by study name).
+
+    Non-shared axes stay as columns, so a study with an extra axis matches each of its
+    values against the baseline's case.
+    """
+    suffixes = (f" [{names[0]}]", f" [{names[1]}]")
+    return base.merge(other, on=list(axes), how="inner", suffixes=suffixes)
+
+
+def _relative(a: float, b: float) -> float:
+    return abs(b - a) / abs(a) if np.isfinite(a) and np.isfinite(b) and a != 0 else np.nan
+
+
+def differences(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
+                names: tuple[str, str], fixed: tuple[dict[str, str], dict[str, str]],
+                own_axes: Sequence[str] = ()) -> list[str]:
+    """Sentences naming what differs between a baseline study and another.
+
+    Parameters
+    ----------
+    base, other : pandas.DataFrame
+        Results tables (:func:`hipstudy.report.data.case_table`).
+    axes : sequence of str
+        Shared grid axes.
+    names : tuple of str
+        Study names (baseline first).
+    fixed : tuple of dict
+        Fixed parameters of each study.
+    own_axes : sequence of str
+        Grid axes only one of the two studies sweeps (named in each case's label).
+
+    Returns
+    -------
+    list of str
+        Config differences, axis values only one study has, then per matched case the
+        status/class changes and result changes above :data:`RELATIVE_CHANGE`.
+    """
+    a_name, b_name = names
+    out = []
+    for key in sorted(set(fixed[0]) | set(fixed[1])):
+        va, vb = fixed[0].get(key, "—"), fixed[1].get(key, "—")
+        if va != vb:
+            out.append(f"Fixed parameter {key}: {va} in {a_name}, {vb} in {b_name}.")
+    for axis in axes:
+        only_a = sorted(set(base[axis]) - set(other[axis]), key=str)
+        only_b = sorted(set(other[axis]) - set(base[axis]), key=str)
+        for values, name in ((only_a, a_name), (only_b, b_name)):
+            if values:
+                out.append(f"{axis} = {', '.join(format_value(v) for v in values)} only in "
+                           f"{name}.")
+    merged = matched_cases(base, other, axes, names)
+    sa, sb = f" [{a_name}]", f" [{b_name}]"
+    extra_axes = [c for c in merged.columns
+                  if c not in axes and not c.endswith(sa) and not c.endswith(sb)
+                  and c not in base.columns.intersection(other.columns)]
+    extra_axes = [c for c in extra_axes if c in own_axes]
+    case_notes = []
+    for _, row in merged.iterrows():
+        label = ", ".join(f"{a}={format_value(row[a])}" for a in [*axes, *extra_axes])
+        if row["status" + sa] != row["status" + sb]:
+            case_notes.append(f"{label}: status {row['status' + sa]} → {row['status' + sb]}.")
+            continue
+        notes = []
+        if row["response_class" + sa] != row["response_class" + sb]:
+            notes.append(f"class {row['response_class' + sa]} → {row['response_class' + sb]}")
+        for column, what, unit, fmt in COMPARED:
+            va, vb = float(row[column + sa]), float(row[column + sb])
+            change = _relative(va, vb)
+            if np.isfinite(change) and change > RELATIVE_CHANGE:
+                notes.append(f"{what} {fmt.format(va)} → {fmt.format(vb)} {unit} "
+                             f"({(vb - va) / va:+.0%})")
+            elif np.isfinite(va) != np.isfinite(vb):
+                notes.append(f"{what} {fmt.format(va)} → {fmt.format(vb)} {unit}")
+        if notes:
+            case_notes.append(f"{label}: " + "; ".join(notes) + ".")
+    summary = (f"{len(case_notes)} of {len(merged)} matched cases differ between {a_name} and "
+               f"{b_name} (status, class, or a change above {RELATIVE_CHANGE:.0%}).")
+    listed = case_notes[:MAX_LISTED]
+    if len(case_notes) > MAX_LISTED:
+        listed.append(f"… and {len(case_notes) - MAX_LISTED} more (see summary.csv).")
+    return [*out, summary, *listed]

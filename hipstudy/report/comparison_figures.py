@@ -1,0 +1,302 @@
+"""Comparison plots across the swept parameters, chosen from the grid's axes.
+
+* a numeric axis → dominant squeak frequency [Hz] and maximum penetration [µm] against
+  it, one line per value (combination) of the other axes;
+* any grid → response-class maps: a coloured grid over two axes (one facet per value of
+  the remaining axes), a single row for a one-axis grid;
+* categorical axes only → strips of the same two results per category.
+
+Every function works on results tables (:func:`hipstudy.report.data.case_table`), one
+per study, so compared studies share one plot; nothing is read from the stores here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+import pandas as pd
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+
+from hipstudy.report.data import format_value
+from hipstudy.report.style import CLASS_COLOURS, LINE_STYLES, OKABE_ITO, new_figure, styled
+
+RESULTS = (
+    ("dominant_frequency_hz", "dominant squeak frequency [Hz]"),
+    ("max_penetration_um", "max penetration [µm]"),
+)
+"""Results plotted against the swept parameters: (table column, axis label)."""
+
+MAX_LINES = len(OKABE_ITO)
+"""More groups than this are drawn as thin grey lines with their median instead."""
+
+MAX_FACETS = 6
+"""Facets of a class map (values of the axes beyond the two mapped)."""
+
+MAX_CLASS_MAPS = 3
+"""Axis pairs that get a class map."""
+
+MAX_CELL_LABELS = 200
+"""Cells above which class names are not written into a class map."""
+
+CLASS_ORDER = tuple(CLASS_COLOURS)
+
+
+@dataclass(frozen=True)
+class StudyTable:
+    """One study in a comparison: its short name, results table and grid axes."""
+
+    name: str
+    table: pd.DataFrame
+    axes: tuple[str, ...]
+    numeric_axes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One chosen comparison plot: ``kind`` ∈ {lines, strips, classes} and its axes."""
+
+    kind: str
+    axes: tuple[str, ...]
+
+    @property
+    def slug(self) -> str:
+        """File-name stem of the figure."""
+        return f"{self.kind}_" + "_".join(self.axes)
+
+
+def choose_comparisons(axes: Sequence[str], numeric_axes: Sequence[str]) -> list[Comparison]:
+    """The comparison plots for a grid.
+
+    Parameters
+    ----------
+    axes : sequence of str
+        Grid axes (shared by every compared study).
+    numeric_axes : sequence of str
+        Those of ``axes`` with numeric values.
+
+    Returns
+    -------
+    list of Comparison
+        Line plots against every numeric axis (or strips per categorical axis when there
+        is none), then class maps over up to :data:`MAX_CLASS_MAPS` axis pairs (one
+        single-axis map for a one-axis grid).
+    """
+    chosen = [Comparison("lines", (a,)) for a in axes if a in numeric_axes]
+    if not chosen:
+        chosen = [Comparison("strips", (a,)) for a in axes]
+    pairs = list(combinations(axes, 2))[:MAX_CLASS_MAPS] or [(axes[0],)]
+    chosen += [Comparison("classes", tuple(p)) for p in pairs]
+    return chosen
+
+
+def _groups(table: pd.DataFrame, others: Sequence[str]) -> list[tuple[str, pd.DataFrame]]:
+    """Rows grouped by the values of ``others`` (one unnamed group when there are none)."""
+    if not others:
+        return [("", table)]
+    out = []
+    for key, rows in table.groupby(list(others), sort=False):
+        values = key if isinstance(key, tuple) else (key,)
+        label = ", ".join(f"{a}={format_value(v)}" for a, v in zip(others, values, strict=True))
+        out.append((label, rows))
+    return out
+
+
+@styled
+def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
+    """Dominant squeak frequency and max penetration against a numeric axis.
+
+    Parameters
+    ----------
+    studies : sequence of StudyTable
+        One or more studies; each gets its own line style.
+    axis : str
+        The numeric grid axis on the horizontal axis (its name carries its unit).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels; one line per value combination of the other axes of each study.
+        Cases that failed or are missing leave gaps.
+    """
+    fig = new_figure(11.0, 4.2)
+    panels = fig.subplots(1, len(RESULTS))
+    many = any(len(_groups(s.table, [a for a in s.axes if a != axis])) > MAX_LINES
+               for s in studies)
+    for ax, (column, label) in zip(panels, RESULTS, strict=True):
+        for k, study in enumerate(studies):
+            style = LINE_STYLES[k % len(LINE_STYLES)]
+            prefix = f"{study.name}: " if len(studies) > 1 else ""
+            others = [a for a in study.axes if a != axis]
+            groups = _groups(study.table, others)
+            for g, (group_label, rows) in enumerate(groups):
+                rows = rows.sort_values(axis)
+                if many:
+                    ax.plot(rows[axis], rows[column], color="0.75", lw=0.6, ls=style,
+                            label=f"{prefix}each of {len(groups)} combinations" if g == 0
+                            else None)
+                else:
+                    ax.plot(rows[axis], rows[column], marker="o", ms=4, ls=style,
+                            color=OKABE_ITO[g % len(OKABE_ITO)],
+                            label=(prefix + group_label) or (study.name if prefix else None))
+            if many:
+                median = study.table.groupby(axis)[column].median()
+                ax.plot(median.index, median.values, color="black", lw=2, ls=style,
+                        marker="o", ms=4, label=f"{prefix}median over the other axes")
+        ax.set_xlabel(axis_label(axis))
+        ax.set_ylabel(label)
+        ax.set_title(f"{label.split(' [')[0].capitalize()} vs {axis}")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend()
+    return fig
+
+
+@styled
+def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
+    """Dominant squeak frequency and max penetration per value of a categorical axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels; every case is a point (studies side by side, offset), the median of
+        each category a bar.
+    """
+    fig = new_figure(11.0, 4.2)
+    panels = fig.subplots(1, len(RESULTS))
+    categories = list(dict.fromkeys(v for s in studies for v in s.table[axis]))
+    width = 0.8 / len(studies)
+    rng = np.random.default_rng(0)
+    for ax, (column, label) in zip(panels, RESULTS, strict=True):
+        for k, study in enumerate(studies):
+            colour = OKABE_ITO[k % len(OKABE_ITO)]
+            offset = (k - (len(studies) - 1) / 2) * width
+            for i, category in enumerate(categories):
+                values = study.table.loc[study.table[axis] == category, column].dropna()
+                if values.empty:
+                    continue
+                ax.bar(i + offset, values.median(), width=width * 0.9, color=colour, alpha=0.35,
+                       label=f"{study.name} median" if i == 0 else None)
+                jitter = rng.uniform(-0.25, 0.25, values.size) * width
+                ax.plot(i + offset + jitter, values, "o", color=colour, ms=3,
+                        label=f"{study.name} cases" if i == 0 else None)
+        ax.set_xticks(range(len(categories)), [format_value(c) for c in categories])
+        ax.set_xlabel(axis_label(axis))
+        ax.set_ylabel(label)
+        ax.set_title(f"{label.split(' [')[0].capitalize()} per {axis}")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend()
+    return fig
+
+
+def axis_label(axis: str) -> str:
+    """Axis label of a grid parameter: its name with the unit its suffix names."""
+    for suffix, unit in (("_mm", "mm"), ("_m_s", "m/s"), ("_m", "m"), ("_hz", "Hz"),
+                         ("_s", "s"), ("_n", "N"), ("_kg", "kg")):
+        if axis.endswith(suffix):
+            return f"{axis.removesuffix(suffix).replace('_', ' ')} [{unit}]"
+    return f"{axis.replace('_', ' ')} [-]"
+
+
+def _class_codes(rows: pd.DataFrame, row_axis: str | None, col_axis: str,
+                 row_values: list, col_values: list) -> np.ndarray:
+    """Class index (into :data:`CLASS_ORDER`) per cell; ``missing`` where no case is."""
+    codes = np.full((len(row_values), len(col_values)), CLASS_ORDER.index("missing"))
+    for _, case in rows.iterrows():
+        i = row_values.index(case[row_axis]) if row_axis else 0
+        j = col_values.index(case[col_axis])
+        label = case["response_class"]
+        codes[i, j] = CLASS_ORDER.index(label) if label in CLASS_ORDER else CLASS_ORDER.index(
+            "unresolved")
+    return codes
+
+
+@styled
+def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Figure:
+    """Response-class map over one or two grid axes.
+
+    Parameters
+    ----------
+    studies : sequence of StudyTable
+        One column of facets per study.
+    axes : tuple of str
+        ``(column_axis,)`` or ``(column_axis, row_axis)``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Coloured cells (periodic / quasi-periodic / chaotic / unresolved / failed /
+        missing); one facet per value combination of the remaining axes (at most
+        :data:`MAX_FACETS` per study, the rest named in the title).
+    """
+    col_axis = axes[0]
+    row_axis = axes[1] if len(axes) > 1 else None
+    facets = []
+    for study in studies:
+        others = [a for a in study.axes if a not in axes]
+        groups = _groups(study.table, others)
+        for label, rows in groups[:MAX_FACETS]:
+            title = " · ".join(t for t in (study.name if len(studies) > 1 else "", label) if t)
+            facets.append((title, rows, len(groups)))
+    n = len(facets)
+    ncols = min(n, 3)
+    nrows = -(-n // ncols)
+    fig = new_figure(4.3 * ncols + 1.6, 3.4 * nrows + 0.4)
+    panels = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
+    cmap = ListedColormap([CLASS_COLOURS[c] for c in CLASS_ORDER])
+    norm = BoundaryNorm(np.arange(len(CLASS_ORDER) + 1) - 0.5, cmap.N)
+    all_rows = pd.concat([s.table for s in studies])
+    col_values = list(dict.fromkeys(sorted(all_rows[col_axis].unique())))
+    row_values = list(dict.fromkeys(sorted(all_rows[row_axis].unique()))) if row_axis else [""]
+    for ax, (title, rows, n_groups) in zip(panels, facets, strict=False):
+        codes = _class_codes(rows, row_axis, col_axis, row_values, col_values)
+        ax.imshow(codes, cmap=cmap, norm=norm, origin="lower", aspect="auto")
+        if codes.size <= MAX_CELL_LABELS:
+            for (i, j), code in np.ndenumerate(codes):
+                name = CLASS_ORDER[code]
+                ax.text(j, i, name.replace("-", "-\n", 1) if len(col_values) > 4 else name,
+                        ha="center", va="center", fontsize=7,
+                        color="white" if name in ("periodic", "chaotic", "failed") else "black")
+        ax.set_xticks(range(len(col_values)), [format_value(v) for v in col_values])
+        ax.set_xlabel(axis_label(col_axis))
+        if row_axis:
+            ax.set_yticks(range(len(row_values)), [format_value(v) for v in row_values])
+            ax.set_ylabel(axis_label(row_axis))
+        else:
+            ax.set_yticks([0], ["all cases"])
+            ax.set_ylabel("response class")
+        ax.grid(False)
+        extra = f" (first {MAX_FACETS} of {n_groups})" if n_groups > MAX_FACETS else ""
+        ax.set_title((title or "Response class") + extra)
+    for ax in panels[n:]:
+        ax.set_visible(False)
+    fig.legend(handles=[Patch(facecolor=CLASS_COLOURS[c], edgecolor="0.3", label=c)
+                        for c in CLASS_ORDER],
+               loc="outside right center", title="response class")
+    return fig
+
+
+def comparison_figure(studies: Sequence[StudyTable], comparison: Comparison) -> Figure:
+    """The Figure of one chosen :class:`Comparison`."""
+    if comparison.kind == "lines":
+        return lines_figure(studies, comparison.axes[0])
+    if comparison.kind == "strips":
+        return strips_figure(studies, comparison.axes[0])
+    return class_map_figure(studies, comparison.axes)
+
+
+def comparison_caption(comparison: Comparison, n_studies: int) -> str:
+    """One sentence saying what a comparison plot shows."""
+    side = " Studies are told apart by line style." if n_studies > 1 else ""
+    if comparison.kind == "lines":
+        return (f"Dominant squeak frequency and maximum penetration against "
+                f"{comparison.axes[0]}, one line per value of the other swept parameters; "
+                f"failed or missing cases leave gaps.{side}")
+    if comparison.kind == "strips":
+        return (f"Dominant squeak frequency and maximum penetration per {comparison.axes[0]}: "
+                f"each case a point, the median a bar.")
+    over = " × ".join(comparison.axes)
+    return f"Response class of every case over {over} (white: no case stored)."

@@ -1,0 +1,150 @@
+"""The content of a report, independent of its format (HTML and Markdown render it).
+
+Also the text shown about the model and the formatting of table cells, so that both
+writers (and the tests) read the same numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from hipstudy.report.data import N_TABLE_PEAKS, format_value
+
+MODEL_SUMMARY = (
+    "Planar multibody model of a ceramic-on-ceramic hip with radial clearance (Askari et al. "
+    "2015): the femoral head moves in the plane inside the fixed cup under the ISO 14242-1 "
+    "walking-cycle load and flexion, and touches the cup through a Lankarani–Nikravesh "
+    "Hertzian contact with Stribeck (or Coulomb) friction, integrated by an adaptive "
+    "RKF45 solver.",
+    "The head acceleration is read as the squeak (peaks of its spectrum in the audible band), "
+    "stick/slip is contact with sliding below a threshold, and the penetration series "
+    "classifies the response as periodic, quasi-periodic, chaotic or unresolved (Lyapunov "
+    "exponent, 0-1 test, stroboscopic periodicity).",
+)
+"""The model in two sentences."""
+
+DISPLAY_COLUMNS = {
+    # column: (header, format of a number)
+    "status": ("status", None),
+    "response_class": ("response class", None),
+    "dominant_frequency_hz": ("dominant squeak [Hz]", "{:.0f}"),
+    "peaks": (f"top {N_TABLE_PEAKS} peaks [Hz]", "{:.0f}"),
+    "max_penetration_um": ("max penetration [µm]", "{:.3g}"),
+    "peak_normal_force_n": ("peak force [N]", "{:.0f}"),
+    "stick_fraction": ("stick fraction [-]", "{:.3f}"),
+    "lyapunov_exponent_per_s": ("λ₁ [1/s]", "{:.3g}"),
+    "k_01": ("0-1 K [-]", "{:.2f}"),
+    "evidence": ("evidence / error", None),
+}
+"""Columns of the displayed results table after the swept axes: (header, number format)."""
+
+MISSING_CELL = "–"
+"""Cell text of a value that is not there (failed or missing case, no peak)."""
+
+PROVENANCE_SKIP = ("config_yaml",)
+"""Study attributes not listed as provenance (shown elsewhere or too long)."""
+
+MAX_ATTR_CHARS = 300
+"""Provenance values are cut to this many characters."""
+
+
+def format_number(value: object, fmt: str) -> str:
+    """A number with ``fmt``, or :data:`MISSING_CELL` for NaN / None."""
+    if value is None:
+        return MISSING_CELL
+    number = float(value)
+    return MISSING_CELL if not np.isfinite(number) else fmt.format(number)
+
+
+def display_rows(table: pd.DataFrame, axes: list[str]) -> tuple[list[str], list[list[str]]]:
+    """Header and cell texts of the results table, one row per case.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`hipstudy.report.data.case_table` (a ``study`` column, if present, is
+        shown first).
+    axes : list of str
+        Swept axes shown as the leading columns.
+    """
+    lead = (["study"] if "study" in table.columns else []) + list(axes)
+    header = lead + [h for h, _ in DISPLAY_COLUMNS.values()]
+    rows = []
+    for _, row in table.iterrows():
+        cells = [format_value(row[a]) for a in lead]
+        for column, (_, fmt) in DISPLAY_COLUMNS.items():
+            if column == "peaks":
+                peaks = [row[f"peak_{k + 1}_hz"] for k in range(N_TABLE_PEAKS)]
+                texts = [fmt.format(p) for p in peaks if np.isfinite(p)]
+                cells.append(", ".join(texts) or MISSING_CELL)
+            elif column == "evidence":
+                cells.append(str(row["error"] or row["evidence"]) or MISSING_CELL)
+            elif fmt is None:
+                cells.append(str(row[column]))
+            else:
+                cells.append(format_number(row[column], fmt))
+        rows.append(cells)
+    return header, rows
+
+
+def provenance(ds: xr.Dataset) -> dict[str, str]:
+    """The study's attributes as text (hipstudy version, commit, dates, ...)."""
+    out = {}
+    for key, value in ds.attrs.items():
+        if key in PROVENANCE_SKIP:
+            continue
+        text = str(value)
+        out[str(key)] = text if len(text) <= MAX_ATTR_CHARS else text[:MAX_ATTR_CHARS] + " …"
+    return out
+
+
+@dataclass
+class FigureEntry:
+    """A saved figure: title, one-sentence caption, path relative to the report."""
+
+    title: str
+    caption: str
+    path: str
+
+
+@dataclass
+class CasePanel:
+    """Per-case panel: the case label, its figure and squeak audio (relative paths)."""
+
+    label: str
+    summary: str
+    figure: str | None
+    audio: str | None
+    note: str = ""
+
+
+@dataclass
+class StudySection:
+    """One study of the report and what is said about it."""
+
+    name: str
+    path: str
+    axes: list[str]
+    grid: dict[str, list[str]]
+    fixed: dict[str, str]
+    provenance: dict[str, str]
+    counts: dict[str, int]
+    table: pd.DataFrame
+
+
+@dataclass
+class ReportContent:
+    """Everything a writer renders."""
+
+    studies: list[StudySection]
+    shared_axes: list[str]
+    comparisons: list[FigureEntry]
+    panels: list[CasePanel]
+    panel_selection: str
+    differences: dict[str, list[str]] = field(default_factory=dict)
+    matched_tables: dict[str, pd.DataFrame] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)

@@ -1,0 +1,322 @@
+"""What a report reads from a study: the store checks, grid axes, the per-case table.
+
+A study Dataset (``hipstudy.open_study``) has one dimension per swept parameter plus
+``time`` and ``peak``; every per-case variable lives on the grid dimensions and a missing
+or failed combination is NaN with its ``status``. This module turns that into a flat
+table (one row per grid point) and picks out single cases; it plots nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+import yaml
+
+from hipstudy.errors import StoreError
+
+PER_CASE_DIMS = ("time", "peak")
+"""Dimensions that belong to one case; every other dimension is a grid axis."""
+
+REQUIRED_VARIABLES = ("status", "max_penetration", "dominant_frequency")
+"""Variables without which a Dataset is not a hipstudy study."""
+
+CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved")
+"""Response classes of the analysis, in the order reports list them."""
+
+MISSING = "missing"
+"""Status of a grid point that holds no case (never run or not committed)."""
+
+NON_PHYSICS_GROUPS = ("cluster", "study")
+"""Config groups left out of the fixed parameters (where and how it ran, not what)."""
+
+N_TABLE_PEAKS = 3
+"""Number of squeak peaks listed per case in the results table."""
+
+TABLE_COLUMNS = {
+    # column: (variable, scale to the column unit, header shown to a reader)
+    "dominant_frequency_hz": ("dominant_frequency", 1.0, "dominant squeak [Hz]"),
+    "max_penetration_um": ("max_penetration", 1e6, "max penetration [µm]"),
+    "peak_normal_force_n": ("peak_normal_force", 1.0, "peak normal force [N]"),
+    "stick_fraction": ("stick_fraction", 1.0, "stick fraction [-]"),
+    "contact_fraction": ("contact_fraction", 1.0, "contact fraction [-]"),
+    "n_impacts": ("n_impacts", 1.0, "impacts [-]"),
+    "lyapunov_exponent_per_s": ("lyapunov_exponent", 1.0, "Lyapunov λ₁ [1/s]"),
+    "k_01": ("k_01", 1.0, "0-1 test K [-]"),
+}
+"""Numeric result columns of the results table and of ``summary.csv``."""
+
+
+def _text(value: object) -> str:
+    """A string variable's value, with NaN / None / bytes normalised ('' when absent)."""
+    if isinstance(value, bytes):
+        return value.decode()
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return ""
+    return str(value)
+
+
+def open_store(path: str | Path) -> xr.Dataset:
+    """Open a study store and check that it is a non-empty hipstudy study.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A Zarr store written by ``hipstudy run``.
+
+    Returns
+    -------
+    xarray.Dataset
+        The study Dataset (lazy where the store is).
+
+    Raises
+    ------
+    StoreError
+        The path does not exist, is not a hipstudy store, or holds no case.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise StoreError(f"Store {str(path)!r} does not exist; give the path of a study store.")
+    try:
+        import hipstudy
+
+        opener = getattr(hipstudy, "open_study", None)
+        ds = opener(path) if opener is not None else xr.open_zarr(path)
+    except StoreError:
+        raise
+    except Exception as exc:
+        raise StoreError(
+            f"{str(path)!r} is not a hipstudy store (it cannot be opened as a study: {exc})."
+        ) from exc
+    check_study(ds, str(path))
+    return ds
+
+
+def check_study(ds: xr.Dataset, name: str) -> None:
+    """Raise :class:`StoreError` unless ``ds`` is a study Dataset with at least one case."""
+    absent = [v for v in REQUIRED_VARIABLES if v not in ds.variables]
+    if absent:
+        raise StoreError(
+            f"{name!r} is not a hipstudy store: it has no {', '.join(map(repr, absent))} "
+            f"variable."
+        )
+    status = np.vectorize(_text, otypes=[object])(np.asarray(ds["status"].values))
+    if status.size == 0 or not np.isin(status, ("ok", "failed")).any():
+        raise StoreError(f"Store {name!r} holds no finished or failed case yet; run the study.")
+
+
+def grid_axes(ds: xr.Dataset) -> list[str]:
+    """The swept parameters: every dimension of ``ds`` except ``time`` and ``peak``."""
+    return [str(d) for d in ds.dims if d not in PER_CASE_DIMS]
+
+
+def is_numeric_axis(ds: xr.Dataset, axis: str) -> bool:
+    """True for an axis whose coordinate values are numbers (plotted as an x-axis)."""
+    return axis in ds.coords and np.issubdtype(ds[axis].dtype, np.number)
+
+
+def _scalar_values(ds: xr.Dataset, name: str, axes: Sequence[str]) -> np.ndarray:
+    """A per-case variable flattened over the grid, in C order of ``axes``."""
+    if name not in ds.variables:
+        return np.full(int(np.prod([ds.sizes[a] for a in axes])), np.nan)
+    values = ds[name].transpose(*axes).values
+    return np.asarray(values).reshape(-1)
+
+
+def case_table(ds: xr.Dataset) -> pd.DataFrame:
+    """One row per grid point: swept values, results and status.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study Dataset (see :func:`open_store`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns: one per grid axis (its coordinate values), ``status`` (``ok``,
+        ``failed`` or ``missing``), ``response_class`` (the analysis class, ``failed`` or
+        ``missing``), ``peak_1_hz`` ... (the strongest squeak peaks [Hz]), the columns of
+        :data:`TABLE_COLUMNS` (units in the names: µm, N, Hz, 1/s), ``evidence`` (the
+        classifier's reason) and ``error``. Results of non-``ok`` cases are NaN.
+    """
+    axes = grid_axes(ds)
+    index = pd.MultiIndex.from_product([ds[a].values for a in axes], names=axes)
+    table = index.to_frame(index=False)
+    status = np.array([_text(s) for s in _scalar_values(ds, "status", axes)], dtype=object)
+    status[~np.isin(status, ("ok", "failed"))] = MISSING
+    ok = status == "ok"
+    table["status"] = status
+    if "case_id" in ds.variables:
+        table["case_id"] = [_text(s) for s in _scalar_values(ds, "case_id", axes)]
+    classes = np.array([_text(s) for s in _scalar_values(ds, "response_class", axes)], dtype=object)
+    table["response_class"] = np.where(ok, classes, status)
+    if "peak_frequency" in ds.variables:
+        peaks = ds["peak_frequency"].transpose(*axes, "peak").values.reshape(len(table), -1)
+    else:
+        peaks = np.full((len(table), 0), np.nan)
+    for k in range(N_TABLE_PEAKS):
+        column = peaks[:, k] if k < peaks.shape[1] else np.full(len(table), np.nan)
+        table[f"peak_{k + 1}_hz"] = np.where(ok, column, np.nan)
+    for column, (name, scale, _) in TABLE_COLUMNS.items():
+        values = _scalar_values(ds, name, axes).astype(float) * scale
+        table[column] = np.where(ok, values, np.nan)
+    table["evidence"] = [
+        _text(s) if o else "" for s, o in
+        zip(_scalar_values(ds, "classification_reason", axes), ok, strict=True)
+    ]
+    table["error"] = [_text(s) for s in _scalar_values(ds, "error", axes)]
+    return table
+
+
+def select_cases(table: pd.DataFrame, where: str | None, limit: int) -> pd.DataFrame:
+    """The cases that get per-case panels.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`case_table`.
+    where : str or None
+        A pandas query over the table's columns, the same expression language as
+        ``hipstudy query --where`` (e.g. ``"friction == 'dry' and cup_radius_mm >= 16"``);
+        all matching cases are shown. ``None``: up to ``limit`` finished cases spread
+        evenly over the grid (first and last included).
+    limit : int
+        Size of the default selection.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The selected rows (only cases with stored results: status ``ok`` or ``failed``).
+
+    Raises
+    ------
+    StoreError
+        ``where`` is not a valid expression over the table's columns.
+    """
+    stored = table[table["status"] != MISSING]
+    if where is not None:
+        try:
+            return stored.query(where, engine="python")
+        except Exception as exc:
+            raise StoreError(
+                f"--cases {where!r} is not a valid selection ({exc}); use an expression over "
+                f"the columns {', '.join(table.columns)}."
+            ) from exc
+    ok = stored[stored["status"] == "ok"]
+    pool = ok if len(ok) else stored
+    if len(pool) <= limit:
+        return pool
+    picks = np.unique(np.round(np.linspace(0, len(pool) - 1, limit)).astype(int))
+    return pool.iloc[picks]
+
+
+def case_label(row: pd.Series, axes: Sequence[str]) -> str:
+    """A case's label from its swept values, e.g. ``cup_radius_mm=25, friction=dry``."""
+    return ", ".join(f"{a}={format_value(row[a])}" for a in axes)
+
+
+def format_value(value: object) -> str:
+    """A coordinate value as text: 25.0 → ``25``, 0.05 → ``0.05``."""
+    if isinstance(value, float | np.floating):
+        return f"{float(value):g}"
+    return _text(value)
+
+
+def case_dataset(ds: xr.Dataset, row: pd.Series, axes: Sequence[str]) -> xr.Dataset:
+    """The per-case Dataset of one table row (grid coordinates dropped to scalars)."""
+    return ds.sel({a: row[a] for a in axes}).load()
+
+
+@dataclass(frozen=True)
+class CaseGeometry:
+    """What the per-case panels need beyond the time series."""
+
+    clearance_m: float
+    """Radial clearance c [m]."""
+    gait_period_s: float
+    """Gait period T [s]."""
+
+
+def _flat(mapping: dict, prefix: str = "") -> dict[str, object]:
+    """Nested dict → ``{"a.b.c": value}``."""
+    out: dict[str, object] = {}
+    for key, value in mapping.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+def case_config(case: xr.Dataset) -> dict[str, object]:
+    """The resolved config of a case as flat dotted keys (``{}`` if none is stored)."""
+    text = case.attrs.get("config_yaml")
+    if text is None and "config_yaml" in case.variables:
+        text = _text(case["config_yaml"].values[()])
+    if not text:
+        return {}
+    loaded = yaml.safe_load(text)
+    return _flat(loaded) if isinstance(loaded, dict) else {}
+
+
+def case_geometry(case: xr.Dataset) -> CaseGeometry:
+    """Clearance and gait period of a case: from its variables, attrs or resolved config.
+
+    Raises
+    ------
+    StoreError
+        The clearance is stored nowhere.
+    """
+    config = case_config(case)
+    values = {}
+    for name, config_key, scale, default in (
+        ("clearance_m", "implant.clearance_mm", 1e-3, None),
+        ("gait_period_s", "gait.period_s", 1.0, 1.0),
+    ):
+        if name in case.variables:
+            values[name] = float(case[name].values)
+        elif name in case.attrs:
+            values[name] = float(case.attrs[name])
+        elif config_key in config:
+            values[name] = float(config[config_key]) * scale
+        elif default is not None:
+            values[name] = default
+        else:
+            raise StoreError(f"The store keeps no {name} for case {dict(case.coords)!r}.")
+    return CaseGeometry(**values)
+
+
+def fixed_parameters(ds: xr.Dataset, table: pd.DataFrame, axes: Sequence[str]) -> dict[str, str]:
+    """Config keys that are the same in every stored case, as text.
+
+    Keys that vary between cases, and keys named after a grid axis (the axis ``friction``
+    hides ``friction.*``; ``cup_radius_mm`` hides ``implant.cup_radius_mm``), are left
+    out. Reads the per-case resolved configs when the store has them, else the study's.
+    """
+    stored = table[table["status"] != MISSING]
+    configs = []
+    for _, row in stored.iterrows():
+        case = ds.sel({a: row[a] for a in axes})
+        config = case_config(case)
+        if config:
+            configs.append(config)
+        if "config_yaml" not in ds.variables:
+            break
+    if not configs:
+        return {}
+    first = configs[0]
+    same = {k: v for k, v in first.items() if all(c.get(k) == v for c in configs[1:])}
+    axis_names = set(axes)
+    fixed = {}
+    for key, value in same.items():
+        parts = key.split(".")
+        if parts[0] in axis_names or parts[-1] in axis_names or parts[0] in NON_PHYSICS_GROUPS:
+            continue
+        fixed[key] = format_value(value) if not isinstance(value, list) else str(value)
+    return fixed

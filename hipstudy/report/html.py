@@ -1,0 +1,161 @@
+"""The HTML writer: one self-contained ``index.html`` (inline CSS, relative links, no network)."""
+
+from __future__ import annotations
+
+from html import escape
+from pathlib import Path
+
+import pandas as pd
+
+from hipstudy.report.content import MODEL_SUMMARY, ReportContent, StudySection, display_rows
+
+CSS = """
+body { font-family: -apple-system, "Segoe UI", Roboto, Helvetica, Arial, sans-serif;
+       max-width: 1250px; margin: 1.5em auto; padding: 0 1em; color: #222; line-height: 1.45; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { border-bottom: 2px solid #0072B2; padding-bottom: 0.15em; margin-top: 2em; }
+h3 { margin-top: 1.6em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.6em 0; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
+th { background: #eef3f8; position: sticky; top: 0; }
+tr:nth-child(even) td { background: #fafafa; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.evidence { max-width: 28em; font-size: 0.9em; color: #444; }
+.scroll { max-height: 40em; overflow: auto; border: 1px solid #ddd; }
+figure { margin: 1em 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figcaption { font-size: 0.9em; color: #444; }
+.cls { padding: 0 0.35em; border-radius: 3px; white-space: nowrap; }
+.cls-periodic { background: #0072B2; color: white; }
+.cls-quasi-periodic { background: #009E73; color: white; }
+.cls-chaotic { background: #D55E00; color: white; }
+.cls-unresolved { background: #F0E442; }
+.cls-failed { background: #000; color: white; }
+.cls-missing { background: #fff; border: 1px solid #999; }
+.note { font-size: 0.9em; color: #555; }
+.diff li { margin: 0.15em 0; }
+nav a { margin-right: 1em; }
+audio { width: 100%; max-width: 480px; }
+.keyvals td:first-child { font-family: monospace; }
+"""
+
+NUMERIC_HEADERS = ("[Hz]", "[µm]", "[N]", "[-]", "[1/s]")
+
+
+def _table(header: list[str], rows: list[list[str]], numeric: set[int] | None = None,
+           css_class: str = "") -> str:
+    numeric = numeric or set()
+    head = "".join(f"<th>{escape(h)}</th>" for h in header)
+    body = []
+    for cells in rows:
+        tds = []
+        for k, cell in enumerate(cells):
+            text = escape(cell)
+            if header[k] == "response class":
+                text = f'<span class="cls cls-{escape(cell)}">{text}</span>'
+            kind = "num" if k in numeric else ("evidence" if header[k].startswith("evidence")
+                                               else "")
+            tds.append(f'<td class="{kind}">{text}</td>' if kind else f"<td>{text}</td>")
+        body.append("<tr>" + "".join(tds) + "</tr>")
+    cls = f' class="{css_class}"' if css_class else ""
+    return f"<table{cls}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _keyvals(mapping: dict[str, str], key: str = "key", value: str = "value") -> str:
+    if not mapping:
+        return '<p class="note">None stored.</p>'
+    return _table([key, value], [[k, v] for k, v in mapping.items()], css_class="keyvals")
+
+
+def results_table_html(table: pd.DataFrame, axes: list[str]) -> str:
+    """The results table (one row per case) as an HTML ``<table>``."""
+    header, rows = display_rows(table, axes)
+    numeric = {k for k, h in enumerate(header) if h.endswith(NUMERIC_HEADERS)}
+    return f'<div class="scroll">{_table(header, rows, numeric, "results")}</div>'
+
+
+def _study_summary(study: StudySection, several: bool) -> str:
+    parts = [f"<h3>Study {escape(study.name)}</h3>" if several else ""]
+    counts = ", ".join(f"{v} {k}" for k, v in study.counts.items() if k != "total")
+    parts.append(f"<p>Store <code>{escape(study.path)}</code>: {study.counts['total']} grid "
+                 f"points ({escape(counts)}).</p>")
+    parts.append("<h4>Grid (swept parameters)</h4>")
+    parts.append(_table(["axis", "values"], [[a, ", ".join(v)] for a, v in study.grid.items()],
+                        css_class="keyvals"))
+    parts.append("<h4>Fixed parameters</h4>")
+    parts.append(_keyvals(study.fixed, "config key", "value"))
+    parts.append("<h4>Provenance</h4>")
+    parts.append(_keyvals(study.provenance, "attribute", "value"))
+    return "\n".join(parts)
+
+
+def write_html(content: ReportContent, path: Path) -> Path:
+    """Write ``index.html`` for ``content`` and return its path.
+
+    Figures and audio are linked by the relative paths stored in ``content``.
+    """
+    several = len(content.studies) > 1
+    names = ", ".join(s.name for s in content.studies)
+    title = f"hipstudy report: {names}"
+    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+           f"<title>{escape(title)}</title>", f"<style>{CSS}</style></head><body>",
+           f"<h1>{escape(title)}</h1>",
+           '<nav><a href="#run">What was run</a><a href="#results">Results</a>'
+           '<a href="#comparisons">Comparison plots</a>'
+           + ('<a href="#differences">Differences</a>' if several else "")
+           + '<a href="#cases">Cases</a>'
+           '<a href="report.md">report.md</a><a href="summary.csv">summary.csv</a></nav>',
+           '<h2 id="run">What was run</h2>',
+           "<p>" + escape(" ".join(MODEL_SUMMARY)) + "</p>"]
+    if several:
+        baseline = escape(content.studies[0].name)
+        out.append(f"<p>Compared studies: {escape(names)} (baseline {baseline}), "
+                   f"matched on the shared swept parameters "
+                   f"{escape(', '.join(content.shared_axes))}.</p>")
+    out += [_study_summary(s, several) for s in content.studies]
+
+    out.append('<h2 id="results">Results</h2>')
+    out.append('<p class="note">One row per case. Squeak peaks are those of the head '
+               "acceleration (ẍ and ÿ merged); the class evidence is the classifier's reason, "
+               "λ₁ the two-trajectory Lyapunov exponent and K the 0-1 test statistic.</p>")
+    for study in content.studies:
+        if several:
+            out.append(f"<h3>{escape(study.name)}</h3>")
+        out.append(results_table_html(study.table, study.axes))
+
+    out.append('<h2 id="comparisons">Comparison plots</h2>')
+    for entry in content.comparisons:
+        out.append(f'<figure><img src="{escape(entry.path)}" alt="{escape(entry.title)}">'
+                   f"<figcaption><b>{escape(entry.title)}.</b> {escape(entry.caption)}"
+                   "</figcaption></figure>")
+
+    if several:
+        out.append('<h2 id="differences">Differences</h2>')
+        base = content.studies[0].name
+        for name, sentences in content.differences.items():
+            out.append(f"<h3>{escape(name)} against {escape(base)}</h3><ul class=\"diff\">"
+                       + "".join(f"<li>{escape(s)}</li>" for s in sentences) + "</ul>")
+            matched = content.matched_tables[name]
+            out.append(f"<p>{len(matched)} cases matched on "
+                       f"{escape(', '.join(content.shared_axes))}; both rows are in the "
+                       "results tables above and in summary.csv.</p>")
+
+    out.append('<h2 id="cases">Cases</h2>')
+    out.append(f'<p class="note">{escape(content.panel_selection)} '
+               + " ".join(escape(n) for n in content.notes) + "</p>")
+    for panel in content.panels:
+        out.append(f"<h3>{escape(panel.label)}</h3><p>{escape(panel.summary)}</p>")
+        if panel.audio:
+            out.append(f'<p>Squeak (band-passed ÿ, looped): <audio controls preload="none" '
+                       f'src="{escape(panel.audio)}"></audio></p>')
+        if panel.figure:
+            out.append(f'<figure><img src="{escape(panel.figure)}" alt="{escape(panel.label)}">'
+                       "<figcaption>Trajectory inside the clearance circle (zoom inset), squeak "
+                       "spectrum with the stored peaks, spectrogram over the gait phase, "
+                       "contact and stick intervals above the axial load, phase portraits."
+                       "</figcaption></figure>")
+        if panel.note:
+            out.append(f'<p class="note">{escape(panel.note)}</p>')
+    out.append("</body></html>")
+    path.write_text("\n".join(out), encoding="utf-8")
+    return path

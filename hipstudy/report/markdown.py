@@ -1,0 +1,61 @@
+"""The Markdown writer: ``report.md`` with the summary and results table, linking the figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hipstudy.report.content import MODEL_SUMMARY, ReportContent, display_rows
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def _table(header: list[str], rows: list[list[str]]) -> list[str]:
+    lines = ["| " + " | ".join(_cell(h) for h in header) + " |",
+             "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
+    return [*lines, ""]
+
+
+def write_markdown(content: ReportContent, path: Path) -> Path:
+    """Write ``report.md`` for ``content`` and return its path."""
+    names = ", ".join(s.name for s in content.studies)
+    lines = [f"# hipstudy report: {names}", "", "## What was run", "", " ".join(MODEL_SUMMARY),
+             ""]
+    for study in content.studies:
+        counts = ", ".join(f"{v} {k}" for k, v in study.counts.items() if k != "total")
+        lines += [f"### Study {study.name}", "",
+                  f"Store `{study.path}`: {study.counts['total']} grid points ({counts}).", "",
+                  "Grid (swept parameters):", ""]
+        lines += _table(["axis", "values"], [[a, ", ".join(v)] for a, v in study.grid.items()])
+        if study.fixed:
+            lines += ["Fixed parameters:", ""]
+            lines += _table(["config key", "value"], [[k, v] for k, v in study.fixed.items()])
+        if study.provenance:
+            lines += ["Provenance:", ""]
+            lines += _table(["attribute", "value"], [[k, v] for k, v in study.provenance.items()])
+    lines += ["## Results", ""]
+    for study in content.studies:
+        if len(content.studies) > 1:
+            lines += [f"### {study.name}", ""]
+        lines += _table(*display_rows(study.table, study.axes))
+    lines += ["## Comparison plots", ""]
+    for entry in content.comparisons:
+        lines += [f"![{entry.title}]({entry.path})", "", f"*{entry.title}.* {entry.caption}", ""]
+    if content.differences:
+        lines += ["## Differences", ""]
+        for name, sentences in content.differences.items():
+            lines += [f"### {name} against {content.studies[0].name}", ""]
+            lines += [f"- {s}" for s in sentences] + [""]
+    lines += ["## Cases", "", content.panel_selection, "", *content.notes, ""]
+    for panel in content.panels:
+        lines += [f"### {panel.label}", "", panel.summary, ""]
+        if panel.figure:
+            lines += [f"![{panel.label}]({panel.figure})", ""]
+        if panel.audio:
+            lines += [f"Squeak audio: [{panel.audio}]({panel.audio})", ""]
+        if panel.note:
+            lines += [panel.note, ""]
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path

@@ -1,0 +1,102 @@
+"""One look for every report figure: Agg backend, Okabe-Ito palette, class colours, saving.
+
+The Okabe & Ito (2008) palette stays distinguishable under the common colour-vision
+deficiencies; response classes get fixed colours so that every class map reads alike.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+OKABE_ITO = (
+    "#0072B2",  # blue
+    "#E69F00",  # orange
+    "#009E73",  # bluish green
+    "#D55E00",  # vermillion
+    "#CC79A7",  # reddish purple
+    "#56B4E9",  # sky blue
+    "#F0E442",  # yellow
+    "#000000",  # black
+)
+"""Okabe-Ito colour-blind-safe palette, in the order lines take it."""
+
+CLASS_COLOURS = {
+    "periodic": "#0072B2",
+    "quasi-periodic": "#009E73",
+    "chaotic": "#D55E00",
+    "unresolved": "#F0E442",
+    "failed": "#000000",
+    "missing": "#FFFFFF",
+}
+"""Colour of each response class (and of failed / missing cases) in class maps."""
+
+LINE_STYLES = ("-", "--", ":", "-.")
+"""Line style per study when studies are compared in one plot."""
+
+DPI = 170
+"""Resolution of the saved PNG figures [dots per inch]."""
+
+RC_PARAMS = {
+    "axes.prop_cycle": matplotlib.cycler(color=OKABE_ITO),
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "legend.frameon": False,
+    "image.cmap": "viridis",
+    "savefig.dpi": DPI,
+    "figure.dpi": 100,
+}
+
+
+@contextmanager
+def report_style() -> Iterator[None]:
+    """Context in which figures are drawn with the report style."""
+    with plt.rc_context(RC_PARAMS):
+        yield
+
+
+def styled(draw: Callable[..., Figure]) -> Callable[..., Figure]:
+    """Decorator: run a figure function inside :func:`report_style`."""
+
+    @functools.wraps(draw)
+    def wrapper(*args, **kwargs) -> Figure:
+        with report_style():
+            return draw(*args, **kwargs)
+
+    return wrapper
+
+
+def new_figure(width_in: float, height_in: float) -> Figure:
+    """A figure with a constrained layout, not registered with pyplot (nothing to close).
+
+    Draw into it inside :func:`report_style` (or a :func:`styled` function).
+
+    Parameters
+    ----------
+    width_in, height_in : float
+        Figure size [inch].
+    """
+    return Figure(figsize=(width_in, height_in), layout="constrained")
+
+
+def save_figure(fig: Figure, path: Path) -> Path:
+    """Save ``fig`` as a PNG at :data:`DPI` and return the path (parents created)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with report_style():
+        fig.savefig(path, dpi=DPI, facecolor="white")
+    return path

@@ -1,0 +1,246 @@
+"""The ``hipstudy`` command: run studies, inspect and query their stores, listen to a case.
+
+Verbs (``hipstudy VERB --help`` for each):
+
+- ``run [-m] [--study NAME] [--fresh] [--zip NAME=KEY,KEY] [overrides...]``
+- ``status STORE``
+- ``query STORE [--where EXPR] [--vars a,b,c] [--format table|csv|json]``
+- ``wav STORE --case SELECTOR --out FILE.wav``
+
+Exit codes: 0 success, 1 some case failed, 2 a user error (one line on stderr, nothing
+written), 130 interrupted (finished cases are kept; rerun the same command to resume).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from hipstudy.errors import ConfigError, HipstudyError, StoreError
+
+EXIT_FAILED_CASES = 1
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130
+DEFAULT_QUERY_VARS = ("status", "max_penetration", "peak_normal_force", "dominant_frequency",
+                      "response_class", "error")
+
+
+def _zips(items: Sequence[str]) -> dict[str, list[str]]:
+    zips = {}
+    for item in items:
+        name, sep, keys = item.partition("=")
+        if not sep or not keys:
+            raise ConfigError(f"--zip {item}: write --zip NAME=KEY,KEY, e.g. "
+                              "--zip position=initial.x_mm,initial.y_mm.")
+        zips[name.strip()] = [k.strip() for k in keys.split(",") if k.strip()]
+    return zips
+
+
+def _format_single(ds: object) -> list[str]:
+    def has(name: str) -> bool:
+        return name in ds.data_vars
+
+    def value(name: str) -> float:
+        return float(ds[name].values)
+
+    lines = [f"case {ds.case_id.values.item()}  status {ds.status.values.item()}"]
+    if ds.status.values.item() != "ok":
+        lines.append(f"error: {ds.error.values.item()}")
+    rows = []
+    if has("max_penetration"):
+        rows.append(("max penetration", f"{value('max_penetration') * 1e6:.4g} µm"))
+    if has("peak_normal_force"):
+        rows.append(("peak normal force", f"{value('peak_normal_force'):.5g} N"))
+    if has("dominant_frequency"):
+        rows.append(("dominant frequency", f"{value('dominant_frequency'):.5g} Hz"))
+    if has("peak_frequency"):
+        freqs = np.asarray(ds.peak_frequency.values, dtype=float)
+        amps = np.asarray(ds.peak_amplitude.values, dtype=float) if has("peak_amplitude") \
+            else np.full(freqs.shape, np.nan)
+        shown = [f"{f:.5g} Hz ({a:.3g})" if np.isfinite(a) else f"{f:.5g} Hz"
+                 for f, a in zip(freqs, amps, strict=True) if np.isfinite(f)]
+        rows.append(("squeak peaks", ", ".join(shown) or "none"))
+    if has("stick_fraction") and has("slip_fraction"):
+        rows.append(("stick / slip", f"{value('stick_fraction'):.3f} / "
+                                     f"{value('slip_fraction'):.3f} of the time"))
+    if has("response_class"):
+        evidence = [f"{sym} = {value(name):.4g}{unit}"
+                    for sym, name, unit in (("λ", "lyapunov_exponent", " 1/s"), ("K", "k_01", ""))
+                    if has(name) and np.isfinite(value(name))]
+        text = str(ds.response_class.values.item())
+        rows.append(("response", text + (f" ({', '.join(evidence)})" if evidence else "")))
+    if has("accepted_steps"):
+        rows.append(("steps", f"{value('accepted_steps'):.0f} accepted, "
+                              f"{value('rejected_steps'):.0f} rejected"))
+    if has("wall_time"):
+        rows.append(("wall time", f"{value('wall_time'):.3g} s integration, "
+                                  f"{value('case_wall_time'):.3g} s for the whole case"))
+    width = max((len(r[0]) for r in rows), default=0)
+    return lines + [f"{name:<{width}}  {text}" for name, text in rows]
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """``hipstudy run``: plan the study, run what is missing, print a summary."""
+    from hipstudy.study import load_study, open_study, plan_study, run_study
+    from hipstudy.study.definition import DEFAULT_STUDY
+
+    definition = load_study(args.study or DEFAULT_STUDY)
+    plan = plan_study(definition, args.overrides, multirun=args.multirun,
+                      zips=_zips(args.zip), analyse=not args.no_analysis)
+    summary = run_study(plan, fresh=args.fresh, progress=not args.no_progress,
+                        argv=sys.argv)
+    print(f"{plan.store}: {summary.ok} ok, {summary.failed} failed, {summary.skipped} "
+          f"skipped (already done) in {summary.elapsed_s:.1f} s")
+    for labels, error in summary.failures:
+        where = ", ".join(f"{k}={v}" for k, v in labels.items()) or "the case"
+        print(f"  failed: {where}: {error}")
+    if not plan.grid.axes:
+        print("\n".join(_format_single(open_study(plan.store))))
+    return EXIT_FAILED_CASES if summary.failed else 0
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    """``hipstudy status``: counts by status, the failures and the run history."""
+    from hipstudy.study import open_study
+    from hipstudy.study.query import cases_frame, grid_dims, status_counts
+
+    ds = open_study(args.store)
+    counts = status_counts(ds)
+    dims = grid_dims(ds)
+    shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in dims) or "one case"
+    study = ds.attrs.get("study", {})
+    print(f"{args.store}: study {study.get('name', '?')}, {shape}")
+    print("  " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    frame = cases_frame(ds, ["status", "error"])
+    for _, row in frame[frame.status == "failed"].iterrows():
+        where = ", ".join(f"{d}={row[d]}" for d in dims) or "the case"
+        print(f"  failed: {where}: {row['error']}")
+    prov = ds.attrs.get("provenance", {})
+    print(f"  created {prov.get('created_at', '?')} on {prov.get('host', '?')} by hipstudy "
+          f"{prov.get('hipstudy_version', '?')} ({prov.get('git_commit', '?')})")
+    for run in ds.attrs.get("runs", [])[-5:]:
+        print(f"  run {run['run_id']} {run.get('state', '?')}: {run.get('started_at', '?')} → "
+              f"{run.get('finished_at', '…')}, ok {run.get('ok', '?')}, failed "
+              f"{run.get('failed', '?')}, skipped {run.get('skipped', '?')}")
+    return 0
+
+
+def cmd_query(args: argparse.Namespace) -> int:
+    """``hipstudy query``: one row per selected case, as a table, CSV or JSON."""
+    from hipstudy.study import open_study
+    from hipstudy.study.query import grid_dims, select_cases, table_variables, to_json
+
+    ds = open_study(args.store)
+    frame = select_cases(ds, args.where)
+    known = table_variables(ds)
+    wanted = [v.strip() for v in args.vars.split(",") if v.strip()] if args.vars else \
+        [v for v in DEFAULT_QUERY_VARS if v in known]
+    unknown = [v for v in wanted if v not in frame.columns]
+    if unknown:
+        raise StoreError(f"--vars {unknown[0]}: not a per-case variable of this store; "
+                         f"choose from {', '.join(known)}.")
+    coords = [c for c in frame.columns if c not in known]
+    frame = frame[coords + [v for v in wanted if v not in coords]]
+    if args.format == "csv":
+        print(frame.to_csv(index=False), end="")
+    elif args.format == "json":
+        print(to_json(frame))
+    else:
+        print(frame.to_string(index=False) if len(frame) else
+              f"no case matches (grid dims: {', '.join(grid_dims(ds)) or 'none'}).")
+    return 0
+
+
+def cmd_wav(args: argparse.Namespace) -> int:
+    """``hipstudy wav``: the case's vertical head acceleration as a listenable WAV."""
+    from hipstudy.analysis.sound import write_squeak_wav
+    from hipstudy.study import open_study
+    from hipstudy.study.query import parse_selector
+
+    ds = open_study(args.store)
+    case = ds.isel(parse_selector(ds, args.case))
+    if case.status.values.item() != "ok":
+        raise StoreError(f"--case {args.case}: the case is {case.status.values.item()}, "
+                         "there is no squeak to write.")
+    ay = np.asarray(case.ay.values, dtype=float)
+    ay = ay[np.isfinite(ay)]
+    cfg = OmegaConf.create(str(case.config_yaml.values.item()))
+    band = tuple(float(b) for b in cfg.analysis.band_hz)
+    path = write_squeak_wav(ay, float(ds.attrs["layout"]["sample_rate_hz"]), args.out,
+                            band_hz=band)
+    print(f"{path}: vertical head acceleration, band {band[0]:g}-{band[1]:g} Hz")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``hipstudy`` command."""
+    parser = argparse.ArgumentParser(
+        prog="hipstudy", description="Parametric simulation campaigns of squeaking "
+        "ceramic-on-ceramic hip prostheses.")
+    verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
+
+    run = verbs.add_parser("run", help="run a study (resumes an existing store)",
+                           description="Run a study; rerunning resumes it. Overrides use "
+                           "Hydra's syntax, e.g. implant.cup_radius_mm=20 friction=low; "
+                           "with -m, sweeps like implant.cup_radius_mm=25,20 make a grid.")
+    run.add_argument("-m", "--multirun", action="store_true",
+                     help="allow sweeps (a=1,2, range(...), group choices) on the command line")
+    run.add_argument("--study", help="a study file in studies/ (default: the default study)")
+    run.add_argument("--fresh", action="store_true", help="replace the store instead of "
+                     "resuming it")
+    run.add_argument("--zip", action="append", default=[], metavar="NAME=KEY,KEY",
+                     help="advance the sweeps of these keys together along one dim NAME")
+    run.add_argument("--no-analysis", action="store_true",
+                     help="store the time series and counters only (no spectra, stick/slip, "
+                     "classification)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("overrides", nargs="*", help="Hydra overrides")
+    run.set_defaults(handler=cmd_run)
+
+    status = verbs.add_parser("status", help="counts by status, failures, run history")
+    status.add_argument("store")
+    status.set_defaults(handler=cmd_status)
+
+    query = verbs.add_parser("query", help="one row per case, selected by an expression")
+    query.add_argument("store")
+    query.add_argument("--where", help="pandas query over grid coordinates and per-case "
+                       "values, e.g. \"friction == 'dry' and cup_radius_mm >= 16\"")
+    query.add_argument("--vars", help="comma-separated per-case variables to print")
+    query.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    query.set_defaults(handler=cmd_query)
+
+    wav = verbs.add_parser("wav", help="write a case's squeak as a WAV file")
+    wav.add_argument("store")
+    wav.add_argument("--case", required=True, metavar="SELECTOR",
+                     help="dim=value,dim=value (every grid dim) or the case id")
+    wav.add_argument("--out", required=True, metavar="FILE.wav")
+    wav.set_defaults(handler=cmd_wav)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``hipstudy`` console script; returns the exit code."""
+    parser = build_parser()
+    args, rest = parser.parse_known_args(argv)
+    if rest and (args.verb != "run" or any(r.startswith("-") for r in rest)):
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
+    if rest:
+        args.overrides += rest
+    handler: Callable[[argparse.Namespace], int] = args.handler
+    try:
+        return handler(args)
+    except HipstudyError as exc:
+        print(f"hipstudy: error: {exc}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print("hipstudy: interrupted; finished cases are kept, rerun the same command to "
+              "resume.", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,70 @@
+"""An exclusive lock per store, so two runs never write one store at once.
+
+The lock is ``fcntl.flock`` on ``<store>.lock`` beside the store. The kernel releases it
+when the holding process ends in any way (including ``kill -9``), so a lock is never
+stale; the file itself stays and records who holds it (pid, host, start), for the message
+a refused run prints. ``flock`` is per host on most network file systems: runs from two
+hosts on one shared store are not excluded (start studies from one host).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import socket
+from pathlib import Path
+from types import TracebackType
+
+from hipstudy.errors import StoreError
+from hipstudy.study.provenance import utc_now
+
+
+def lock_path(store: str | Path) -> Path:
+    """The lock file of ``store``."""
+    store = Path(store)
+    return store.with_name(store.name + ".lock")
+
+
+class StoreLock:
+    """Context manager holding the exclusive lock of a store.
+
+    Raises
+    ------
+    StoreError
+        On entry, when another process holds the lock (names its pid, host and start).
+    """
+
+    def __init__(self, store: str | Path):
+        self.store = Path(store)
+        self.path = lock_path(store)
+        self._fd: int | None = None
+
+    def __enter__(self) -> StoreLock:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 4096).decode(errors="replace")
+            os.close(fd)
+            try:
+                info = json.loads(holder)
+                who = f"pid {info['pid']} on {info['host']} since {info['since']}"
+            except (ValueError, KeyError):
+                who = "another process"
+            raise StoreError(f"{self.store}: in use by another hipstudy run ({who}); wait for "
+                             "it to finish or use another study.store.") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                                 "since": utc_now()}).encode())
+        self._fd = fd
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if self._fd is not None:
+            os.ftruncate(self._fd, 0)
+            fcntl.flock(self._fd, fcntl.LOCK_UN)
+            os.close(self._fd)
+            self._fd = None

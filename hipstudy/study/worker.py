@@ -1,0 +1,170 @@
+"""What runs on a dask worker: the numba warm-up and one case, simulated and committed.
+
+Tasks and the plugin carry only plain data (config YAML, the store layout); the numba
+kernels are imported and compiled (or loaded from numba's on-disk cache) inside each
+worker process, never pickled.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from distributed.diagnostics.plugin import WorkerPlugin
+from omegaconf import OmegaConf
+
+from hipstudy.study.provenance import utc_now
+from hipstudy.study.store import (
+    BOOKKEEPING,
+    CASE_WALL_TIME,
+    COMMIT_VARIABLE,
+    StoreLayout,
+    VariableSpec,
+    write_case,
+)
+
+
+class WarmUp(WorkerPlugin):
+    """Compile (or load from cache) the numba kernels on each worker before its first case.
+
+    Parameters
+    ----------
+    probe_yaml : str
+        Resolved config of a tiny case (a few ms of simulated time).
+    analyse : bool
+        Also warm the analysis path.
+    """
+
+    name = "hipstudy-warm-up"
+
+    def __init__(self, probe_yaml: str, analyse: bool):
+        self.probe_yaml = probe_yaml
+        self.analyse = analyse
+
+    def setup(self, worker: object) -> None:
+        """Simulate the probe case once in this worker process."""
+        from hipstudy.solver import simulate
+
+        simulate(OmegaConf.create(self.probe_yaml), analyse=self.analyse)
+
+
+@dataclass(frozen=True)
+class CaseTask:
+    """One case to run and commit: plain data, cheap to send to a worker."""
+
+    store: str
+    layout: StoreLayout
+    index: tuple[int, ...]
+    config_yaml: str
+    overrides: tuple[str, ...]
+    case_id: str
+    run_id: str
+    analyse: bool
+
+
+def _padded(values: np.ndarray, spec: VariableSpec, layout: StoreLayout) -> np.ndarray:
+    shape = tuple(layout.sizes[d] for d in spec.dims)
+    if values.shape == shape:
+        return values
+    for dim, have, want in zip(spec.dims, values.shape, shape, strict=True):
+        if have > want or dim not in ("time", "peak"):
+            raise ValueError(f"{dim} has {have} entries, the store holds {want}")
+    out = np.full(shape, "" if spec.kind == "str" else np.nan,
+                  dtype=object if spec.kind == "str" else np.float64)
+    out[tuple(slice(0, n) for n in values.shape)] = values
+    return out
+
+
+def _missing(spec: VariableSpec, layout: StoreLayout) -> np.ndarray:
+    shape = tuple(layout.sizes[d] for d in spec.dims)
+    return np.full(shape, "" if spec.kind == "str" else np.nan,
+                   dtype=object if spec.kind == "str" else np.float64)
+
+
+def conform(ds: xr.Dataset, layout: StoreLayout) -> dict[str, np.ndarray]:
+    """A per-case Dataset as arrays on the store's extents (NaN-padded, missing → fill).
+
+    Raises
+    ------
+    ValueError
+        A variable's dims differ from the store's, or it is longer than the store holds.
+    """
+    out = {}
+    for name, spec in layout.schema.items():
+        if (name in BOOKKEEPING and name != COMMIT_VARIABLE) or name == CASE_WALL_TIME:
+            continue
+        if name in ds.data_vars:
+            var = ds[name]
+            if tuple(var.dims) != spec.dims:
+                raise ValueError(f"{name} has dims {var.dims}, the store holds {spec.dims}")
+            out[name] = _padded(np.asarray(var.values), spec, layout)
+        elif name in ds.attrs:
+            out[name] = np.asarray(ds.attrs[name])
+        else:
+            out[name] = _missing(spec, layout)
+    return out
+
+
+def _failed(layout: StoreLayout, reason: str) -> dict[str, np.ndarray]:
+    out = {name: _missing(spec, layout) for name, spec in layout.schema.items()
+           if name not in BOOKKEEPING and name != CASE_WALL_TIME}
+    out[COMMIT_VARIABLE] = np.asarray("failed", dtype=object)
+    if "error" in layout.schema:
+        out["error"] = np.asarray(reason, dtype=object)
+    return out
+
+
+def record_failure(task: CaseTask, reason: str) -> None:
+    """Commit ``task``'s case as failed with ``reason`` (the task itself could not)."""
+    values = _failed(task.layout, reason)
+    values.update(_bookkeeping(task, utc_now(), utc_now(), np.nan))
+    write_case(task.store, task.layout, task.index, values)
+
+
+def _bookkeeping(task: CaseTask, started: str, finished: str, wall: float) -> dict:
+    return {"config_yaml": np.asarray(task.config_yaml, dtype=object),
+            "overrides": np.asarray(json.dumps(list(task.overrides)), dtype=object),
+            "host": np.asarray(socket.gethostname(), dtype=object),
+            "run_id": np.asarray(task.run_id, dtype=object),
+            "started_at": np.asarray(started, dtype=object),
+            "finished_at": np.asarray(finished, dtype=object),
+            CASE_WALL_TIME: np.asarray(wall)}
+
+
+def run_case(task: CaseTask) -> dict:
+    """Simulate one case, write it into its region of the store and commit it.
+
+    A case that raises is recorded as ``failed`` with the exception as its error, so it
+    never stops the study.
+
+    Returns
+    -------
+    dict
+        ``index``, ``case_id``, ``status``, ``error``, and timings [s]: ``case_time``
+        (simulate + analysis), ``integration_time`` (the solver alone) and ``write_time``.
+    """
+    from hipstudy.solver import simulate
+
+    started = utc_now()
+    start = time.perf_counter()
+    try:
+        ds = simulate(OmegaConf.create(task.config_yaml), analyse=task.analyse)
+        values = conform(ds, task.layout)
+        integration = float(ds["wall_time"]) if "wall_time" in ds else np.nan
+    except Exception as exc:  # noqa: BLE001 - any failure of one case is data, not a crash
+        values = _failed(task.layout, f"{type(exc).__name__}: {exc}")
+        integration = np.nan
+    case_time = time.perf_counter() - start
+    values.update(_bookkeeping(task, started, utc_now(), case_time))
+    write_start = time.perf_counter()
+    write_case(Path(task.store), task.layout, task.index, values)
+    return {"index": task.index, "case_id": task.case_id,
+            "status": str(values[COMMIT_VARIABLE]),
+            "error": str(values["error"]) if "error" in values else "",
+            "case_time": case_time, "integration_time": integration,
+            "write_time": time.perf_counter() - write_start}

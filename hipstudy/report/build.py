@@ -17,7 +17,6 @@ import pandas as pd
 import xarray as xr
 
 from hipstudy.analysis.sound import write_squeak_wav
-from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ
 from hipstudy.errors import StoreError
 from hipstudy.report import compare
 from hipstudy.report.case_figures import (
@@ -31,7 +30,14 @@ from hipstudy.report.comparison_figures import (
     comparison_caption,
     comparison_figure,
 )
-from hipstudy.report.content import CasePanel, FigureEntry, ReportContent, StudySection, provenance
+from hipstudy.report.content import (
+    CasePanel,
+    FigureEntry,
+    ReportContent,
+    StudySection,
+    provenance,
+    study_description,
+)
 from hipstudy.report.data import (
     MISSING,
     case_dataset,
@@ -83,6 +89,7 @@ def _section(name: str, path: str, ds: xr.Dataset) -> StudySection:
         name=name, path=path, axes=axes,
         grid={a: [format_value(v) for v in ds[a].values] for a in axes},
         fixed=fixed_parameters(ds, table, axes), provenance=provenance(ds),
+        description=study_description(ds),
         counts=counts, table=table,
     )
 
@@ -104,16 +111,17 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
         return CasePanel(label=prefix + label, summary=summary, figure=None, audio=None,
                          note="No time series stored for this case (it failed before "
                               "producing samples).")
-    fig = case_figure(case, case_geometry(case), f"{prefix}{label}", DEFAULT_BAND_HZ)
-    figure = save_figure(fig, out_dir / FIGURES_DIR / f"case_{slug}.png")
+    geometry = case_geometry(case)
+    fig = case_figure(case, geometry, f"{prefix}{label}")
+    figure, width_px = save_figure(fig, out_dir / FIGURES_DIR / f"case_{slug}.png")
     audio = write_squeak_wav(np.asarray(case["ay"].values, dtype=float)[:n_valid],
                              sample_rate_hz(case), out_dir / AUDIO_DIR / f"{slug}.wav",
-                             band_hz=DEFAULT_BAND_HZ)
+                             band_hz=geometry.band_hz)
     note = "" if n_valid == finite.size else (
         f"Drawn up to the failure at t = {float(case['time'].values[n_valid - 1]):.4g} s.")
     return CasePanel(label=prefix + label, summary=summary,
                      figure=figure.relative_to(out_dir).as_posix(),
-                     audio=audio.relative_to(out_dir).as_posix(), note=note)
+                     audio=audio.relative_to(out_dir).as_posix(), note=note, width_px=width_px)
 
 
 def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
@@ -155,13 +163,13 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
     comparisons = []
     for chosen in choose_comparisons(shared, numeric):
         fig = comparison_figure(tables, chosen)
-        path = save_figure(fig, out_dir / FIGURES_DIR / f"{chosen.slug}.png")
+        path, width_px = save_figure(fig, out_dir / FIGURES_DIR / f"{chosen.slug}.png")
         title = {"lines": "Squeak frequency and penetration vs {}",
                  "strips": "Squeak frequency and penetration per {}",
                  "classes": "Response classes over {}"}[chosen.kind].format(
                      " × ".join(chosen.axes))
         comparisons.append(FigureEntry(title, comparison_caption(chosen, len(tables)),
-                                       path.relative_to(out_dir).as_posix()))
+                                       path.relative_to(out_dir).as_posix(), width_px))
 
     panels = []
     selected_total = 0

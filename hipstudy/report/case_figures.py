@@ -179,8 +179,7 @@ def draw_portraits(axes: list[Axes], case: xr.Dataset) -> None:
 
 
 @styled
-def case_figure(case: xr.Dataset, geometry: CaseGeometry, title: str,
-                band_hz: tuple[float, float] = DEFAULT_BAND_HZ) -> Figure:
+def case_figure(case: xr.Dataset, geometry: CaseGeometry, title: str) -> Figure:
     """All panels of one case in one Figure.
 
     Parameters
@@ -189,11 +188,9 @@ def case_figure(case: xr.Dataset, geometry: CaseGeometry, title: str,
         Per-case Dataset (time series ``x, y, vx, vy, ax, ay, penetration_rate, load,
         in_contact, stick`` on ``time`` [s], ``peak_frequency`` on ``peak`` [Hz]).
     geometry : CaseGeometry
-        Clearance [m] and gait period [s].
+        Clearance [m], gait period [s] and the squeak band [Hz] of the spectra.
     title : str
         Figure title (the case label).
-    band_hz : tuple of float
-        Audible band of the spectrum and spectrogram [Hz].
 
     Returns
     -------
@@ -204,8 +201,8 @@ def case_figure(case: xr.Dataset, geometry: CaseGeometry, title: str,
     fig = new_figure(13.0, 11.0)
     grid = fig.add_gridspec(3, 3, height_ratios=[3.2, 1.9, 2.6])
     draw_trajectory(fig.add_subplot(grid[0, 0]), case, geometry)
-    draw_spectrum(fig.add_subplot(grid[0, 1]), case, band_hz)
-    draw_spectrogram(fig.add_subplot(grid[0, 2]), case, geometry, band_hz)
+    draw_spectrum(fig.add_subplot(grid[0, 1]), case, geometry.band_hz)
+    draw_spectrogram(fig.add_subplot(grid[0, 2]), case, geometry, geometry.band_hz)
     draw_stick_slip(fig.add_subplot(grid[1, :]), case, geometry)
     draw_portraits([fig.add_subplot(grid[2, k]) for k in range(3)], case)
     fig.suptitle(title, fontsize=12)

@@ -184,7 +184,7 @@ def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
                 ax.plot(i + offset + jitter, values, "o", color=colour, ms=3,
                         label=f"{study.name} cases" if i == 0 else None)
         ax.set_xticks(range(len(categories)), [format_value(c) for c in categories])
-        ax.set_xlabel(axis_label(axis))
+        ax.set_xlabel(axis_label(axis, numeric=False))
         ax.set_ylabel(label)
         ax.set_title(f"{label.split(' [')[0].capitalize()} per {axis}")
         if ax.get_legend_handles_labels()[0]:
@@ -192,13 +192,23 @@ def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     return fig
 
 
-def axis_label(axis: str) -> str:
-    """Axis label of a grid parameter: its name with the unit its suffix names."""
+def axis_label(axis: str, numeric: bool = True) -> str:
+    """Axis label of a grid parameter: its name with the unit its suffix names.
+
+    A categorical parameter (a config choice such as ``friction``) is labelled
+    ``friction (config choice)``.
+    """
+    if not numeric:
+        return f"{axis.replace('_', ' ')} (config choice)"
     for suffix, unit in (("_mm", "mm"), ("_m_s", "m/s"), ("_m", "m"), ("_hz", "Hz"),
                          ("_s", "s"), ("_n", "N"), ("_kg", "kg")):
         if axis.endswith(suffix):
             return f"{axis.removesuffix(suffix).replace('_', ' ')} [{unit}]"
     return f"{axis.replace('_', ' ')} [-]"
+
+
+def _numeric(values: list) -> bool:
+    return all(isinstance(v, int | float | np.number) and not isinstance(v, bool) for v in values)
 
 
 def _class_codes(rows: pd.DataFrame, row_axis: str | None, col_axis: str,
@@ -244,13 +254,15 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
     n = len(facets)
     ncols = min(n, 3)
     nrows = -(-n // ncols)
-    fig = new_figure(4.3 * ncols + 1.6, 3.4 * nrows + 0.4)
-    panels = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     cmap = ListedColormap([CLASS_COLOURS[c] for c in CLASS_ORDER])
     norm = BoundaryNorm(np.arange(len(CLASS_ORDER) + 1) - 0.5, cmap.N)
     all_rows = pd.concat([s.table for s in studies])
     col_values = list(dict.fromkeys(sorted(all_rows[col_axis].unique())))
     row_values = list(dict.fromkeys(sorted(all_rows[row_axis].unique()))) if row_axis else [""]
+    width_cells = 0.9 * max(len(col_values), 3)
+    fig = new_figure((width_cells + 1.2) * ncols + 1.6,
+                     (0.55 * max(len(row_values), 2) + 1.3) * nrows)
+    panels = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     for ax, (title, rows, n_groups) in zip(panels, facets, strict=False):
         codes = _class_codes(rows, row_axis, col_axis, row_values, col_values)
         ax.imshow(codes, cmap=cmap, norm=norm, origin="lower", aspect="auto")
@@ -261,10 +273,10 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
                         ha="center", va="center", fontsize=7,
                         color="white" if name in ("periodic", "chaotic", "failed") else "black")
         ax.set_xticks(range(len(col_values)), [format_value(v) for v in col_values])
-        ax.set_xlabel(axis_label(col_axis))
+        ax.set_xlabel(axis_label(col_axis, _numeric(col_values)))
         if row_axis:
             ax.set_yticks(range(len(row_values)), [format_value(v) for v in row_values])
-            ax.set_ylabel(axis_label(row_axis))
+            ax.set_ylabel(axis_label(row_axis, _numeric(row_values)))
         else:
             ax.set_yticks([0], ["all cases"])
             ax.set_ylabel("response class")

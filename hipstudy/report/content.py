@@ -45,8 +45,13 @@ DISPLAY_COLUMNS = {
 MISSING_CELL = "–"
 """Cell text of a value that is not there (failed or missing case, no peak)."""
 
-PROVENANCE_SKIP = ("config_yaml",)
-"""Study attributes not listed as provenance (shown elsewhere or too long)."""
+PROVENANCE_SKIP = ("config_yaml", "layout", "hipstudy_store", "study.axes", "study.grid",
+                   "study.description", "study.zip")
+"""Study attributes not listed as provenance (store internals, or shown elsewhere)."""
+
+RUN_FIELDS = ("started_at", "finished_at", "state", "ok", "failed", "skipped", "host",
+              "git_commit")
+"""Fields of each entry of a store's ``runs`` history shown as provenance."""
 
 MAX_ATTR_CHARS = 300
 """Provenance values are cut to this many characters."""
@@ -91,15 +96,46 @@ def display_rows(table: pd.DataFrame, axes: list[str]) -> tuple[list[str], list[
     return header, rows
 
 
+def _attr_text(value: object) -> str:
+    if isinstance(value, dict):
+        text = ", ".join(f"{k} {v}" for k, v in value.items())
+    elif isinstance(value, list | tuple):
+        text = " ".join(str(v) for v in value) if value else "none"
+    else:
+        text = str(value)
+    return text if len(text) <= MAX_ATTR_CHARS else text[:MAX_ATTR_CHARS] + " …"
+
+
 def provenance(ds: xr.Dataset) -> dict[str, str]:
-    """The study's attributes as text (hipstudy version, commit, dates, ...)."""
+    """The study's attributes as text: version, commit, host, packages, overrides, runs.
+
+    Dict attributes are spread one level (``provenance.git_commit``); each entry of the
+    ``runs`` history becomes one line of :data:`RUN_FIELDS`.
+    """
     out = {}
     for key, value in ds.attrs.items():
         if key in PROVENANCE_SKIP:
             continue
-        text = str(value)
-        out[str(key)] = text if len(text) <= MAX_ATTR_CHARS else text[:MAX_ATTR_CHARS] + " …"
+        if key == "runs" and isinstance(value, list):
+            for k, run in enumerate(value):
+                if isinstance(run, dict):
+                    out[f"run {k + 1}"] = ", ".join(
+                        f"{f} {run[f]}" for f in RUN_FIELDS if f in run)
+            continue
+        if isinstance(value, dict):
+            for sub, sub_value in value.items():
+                name = f"{key}.{sub}" if key != "provenance" else str(sub)
+                if name not in PROVENANCE_SKIP:
+                    out[name] = _attr_text(sub_value)
+            continue
+        out[str(key)] = _attr_text(value)
     return out
+
+
+def study_description(ds: xr.Dataset) -> str:
+    """The study's own description (from its study file), or ``""``."""
+    study = ds.attrs.get("study")
+    return str(study.get("description", "")) if isinstance(study, dict) else ""
 
 
 @dataclass
@@ -109,6 +145,8 @@ class FigureEntry:
     title: str
     caption: str
     path: str
+    width_px: int
+    """Display width [CSS px]: the figure's size at 96 px per inch, so text sizes match."""
 
 
 @dataclass
@@ -120,6 +158,8 @@ class CasePanel:
     figure: str | None
     audio: str | None
     note: str = ""
+    width_px: int = 0
+    """Display width of the figure [CSS px]."""
 
 
 @dataclass
@@ -132,6 +172,7 @@ class StudySection:
     grid: dict[str, list[str]]
     fixed: dict[str, str]
     provenance: dict[str, str]
+    description: str
     counts: dict[str, int]
     table: pd.DataFrame
 

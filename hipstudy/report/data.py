@@ -17,6 +17,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
+from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ
 from hipstudy.errors import StoreError
 
 PER_CASE_DIMS = ("time", "peak")
@@ -240,6 +241,8 @@ class CaseGeometry:
     """Radial clearance c [m]."""
     gait_period_s: float
     """Gait period T [s]."""
+    band_hz: tuple[float, float] = DEFAULT_BAND_HZ
+    """Audible band of the case's squeak analysis [Hz]."""
 
 
 def _flat(mapping: dict, prefix: str = "") -> dict[str, object]:
@@ -266,7 +269,7 @@ def case_config(case: xr.Dataset) -> dict[str, object]:
 
 
 def case_geometry(case: xr.Dataset) -> CaseGeometry:
-    """Clearance and gait period of a case: from its variables, attrs or resolved config.
+    """Clearance, gait period and squeak band of a case: variables, attrs or resolved config.
 
     Raises
     ------
@@ -289,6 +292,9 @@ def case_geometry(case: xr.Dataset) -> CaseGeometry:
             values[name] = default
         else:
             raise StoreError(f"The store keeps no {name} for case {dict(case.coords)!r}.")
+    band = config.get("analysis.band_hz")
+    if isinstance(band, list) and len(band) == 2:
+        values["band_hz"] = (float(band[0]), float(band[1]))
     return CaseGeometry(**values)
 
 
@@ -318,5 +324,8 @@ def fixed_parameters(ds: xr.Dataset, table: pd.DataFrame, axes: Sequence[str]) -
         parts = key.split(".")
         if parts[0] in axis_names or parts[-1] in axis_names or parts[0] in NON_PHYSICS_GROUPS:
             continue
-        fixed[key] = format_value(value) if not isinstance(value, list) else str(value)
+        if value is None:
+            fixed[key] = "null"
+        else:
+            fixed[key] = format_value(value) if not isinstance(value, list) else str(value)
     return fixed

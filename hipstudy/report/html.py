@@ -36,7 +36,9 @@ figcaption { font-size: 0.9em; color: #444; }
 .diff li { margin: 0.15em 0; }
 nav a { margin-right: 1em; }
 audio { width: 100%; max-width: 480px; }
-.keyvals td:first-child { font-family: monospace; }
+.keyvals td:first-child, .fixed td:nth-child(odd) { font-family: monospace; }
+details { margin: 0.8em 0; }
+summary { cursor: pointer; }
 """
 
 NUMERIC_HEADERS = ("[Hz]", "[µm]", "[N]", "[-]", "[1/s]")
@@ -74,16 +76,40 @@ def results_table_html(table: pd.DataFrame, axes: list[str]) -> str:
     return f'<div class="scroll">{_table(header, rows, numeric, "results")}</div>'
 
 
+FIXED_COLUMNS = 3
+"""Key/value column pairs of the fixed-parameter table (keeps a long config short)."""
+
+
+def _fixed_html(fixed: dict[str, str]) -> str:
+    """Fixed parameters, folded by default, in :data:`FIXED_COLUMNS` key/value pairs."""
+    if not fixed:
+        return '<h4>Fixed parameters</h4><p class="note">No resolved config stored.</p>'
+    items = list(fixed.items())
+    per_column = -(-len(items) // FIXED_COLUMNS)
+    columns = [items[k * per_column:(k + 1) * per_column] for k in range(FIXED_COLUMNS)]
+    rows = []
+    for i in range(per_column):
+        cells = []
+        for column in columns:
+            key, value = column[i] if i < len(column) else ("", "")
+            cells += [key, value]
+        rows.append(cells)
+    table = _table(["config key", "value"] * FIXED_COLUMNS, rows, css_class="keyvals fixed")
+    return (f"<details><summary><b>Fixed parameters</b>: {len(items)} config keys, the same "
+            f"in every case (click to show)</summary>{table}</details>")
+
+
 def _study_summary(study: StudySection, several: bool) -> str:
     parts = [f"<h3>Study {escape(study.name)}</h3>" if several else ""]
     counts = ", ".join(f"{v} {k}" for k, v in study.counts.items() if k != "total")
+    if study.description:
+        parts.append(f"<p><b>Study:</b> {escape(study.description)}</p>")
     parts.append(f"<p>Store <code>{escape(study.path)}</code>: {study.counts['total']} grid "
                  f"points ({escape(counts)}).</p>")
     parts.append("<h4>Grid (swept parameters)</h4>")
     parts.append(_table(["axis", "values"], [[a, ", ".join(v)] for a, v in study.grid.items()],
                         css_class="keyvals"))
-    parts.append("<h4>Fixed parameters</h4>")
-    parts.append(_keyvals(study.fixed, "config key", "value"))
+    parts.append(_fixed_html(study.fixed))
     parts.append("<h4>Provenance</h4>")
     parts.append(_keyvals(study.provenance, "attribute", "value"))
     return "\n".join(parts)
@@ -125,7 +151,8 @@ def write_html(content: ReportContent, path: Path) -> Path:
 
     out.append('<h2 id="comparisons">Comparison plots</h2>')
     for entry in content.comparisons:
-        out.append(f'<figure><img src="{escape(entry.path)}" alt="{escape(entry.title)}">'
+        out.append(f'<figure><img src="{escape(entry.path)}" alt="{escape(entry.title)}" '
+                   f'style="width: {entry.width_px}px">'
                    f"<figcaption><b>{escape(entry.title)}.</b> {escape(entry.caption)}"
                    "</figcaption></figure>")
 
@@ -149,7 +176,8 @@ def write_html(content: ReportContent, path: Path) -> Path:
             out.append(f'<p>Squeak (band-passed ÿ, looped): <audio controls preload="none" '
                        f'src="{escape(panel.audio)}"></audio></p>')
         if panel.figure:
-            out.append(f'<figure><img src="{escape(panel.figure)}" alt="{escape(panel.label)}">'
+            out.append(f'<figure><img src="{escape(panel.figure)}" alt="{escape(panel.label)}" '
+                       f'style="width: {panel.width_px}px">'
                        "<figcaption>Trajectory inside the clearance circle (zoom inset), squeak "
                        "spectrum with the stored peaks, spectrogram over the gait phase, "
                        "contact and stick intervals above the axial load, phase portraits."

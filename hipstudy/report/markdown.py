@@ -25,7 +25,7 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
              ""]
     for study in content.studies:
         counts = ", ".join(f"{v} {k}" for k, v in study.counts.items() if k != "total")
-        lines += [f"### Study {study.name}", "",
+        lines += [f"### Study {study.name}", "", study.description, "",
                   f"Store `{study.path}`: {study.counts['total']} grid points ({counts}).", "",
                   "Grid (swept parameters):", ""]
         lines += _table(["axis", "values"], [[a, ", ".join(v)] for a, v in study.grid.items()])

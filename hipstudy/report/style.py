@@ -43,6 +43,9 @@ CLASS_COLOURS = {
 LINE_STYLES = ("-", "--", ":", "-.")
 """Line style per study when studies are compared in one plot."""
 
+CSS_PX_PER_INCH = 96
+"""Browser pixels per inch: figures are shown at their size, so every font reads alike."""
+
 DPI = 170
 """Resolution of the saved PNG figures [dots per inch]."""
 
@@ -94,9 +97,17 @@ def new_figure(width_in: float, height_in: float) -> Figure:
     return Figure(figsize=(width_in, height_in), layout="constrained")
 
 
-def save_figure(fig: Figure, path: Path) -> Path:
-    """Save ``fig`` as a PNG at :data:`DPI` and return the path (parents created)."""
+def save_figure(fig: Figure, path: Path) -> tuple[Path, int]:
+    """Save ``fig`` as a PNG at :data:`DPI` (parents created).
+
+    Returns
+    -------
+    path : pathlib.Path
+        The written file.
+    width_px : int
+        Width to show it at in a browser [CSS px] (its size in inches x 96).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     with report_style():
         fig.savefig(path, dpi=DPI, facecolor="white")
-    return path
+    return path, round(float(fig.get_size_inches()[0]) * CSS_PX_PER_INCH)

@@ -90,7 +90,20 @@ def n_output_samples(case: Case) -> int:
 
 
 def run_numba(case: Case, n_samples: int) -> Stepper:
-    """One integration of ``case`` through the library's :class:`Stepper`."""
+    """One integration of ``case`` through the library's :class:`Stepper`.
+
+    Parameters
+    ----------
+    case : Case
+        The case, integrated over ``case.duration_s``.
+    n_samples : int
+        Output rows to fill (0: no output sampling).
+
+    Returns
+    -------
+    Stepper
+        The finished stepper: counters, final state, samples and ``wall_time_s`` [s].
+    """
     stepper = Stepper(case, n_samples)
     if not stepper.run_until(case.duration_s, math.inf):
         raise RuntimeError(f"numba kernel failed: {stepper.error}")
@@ -118,8 +131,20 @@ def build_c(directory: Path) -> ctypes.CDLL:
 def run_c(lib: ctypes.CDLL, case: Case, n_samples: int) -> tuple[float, Stepper]:
     """One integration by the C version on the inputs :class:`Stepper` gives the kernel.
 
-    Returns the wall time [s] and a Stepper whose state, counters and output the C code
-    filled (the Stepper is only the container here).
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        The library from :func:`build_c`.
+    case : Case
+        The case, integrated over ``case.duration_s``.
+    n_samples : int
+        Output rows to fill (0: no output sampling).
+
+    Returns
+    -------
+    tuple of (float, Stepper)
+        Wall time [s] and a Stepper whose state, counters and output the C code filled
+        (the Stepper is only the container here).
     """
     run = Stepper(case, n_samples)
     knots, values, slopes, period, omega_sine = run.profile
@@ -136,7 +161,23 @@ def run_c(lib: ctypes.CDLL, case: Case, n_samples: int) -> tuple[float, Stepper]
 
 
 def kernel_and_c(case: Case, repeats: int, with_c: bool) -> dict:
-    """numba and C figures, with and without output sampling (best of ``repeats``)."""
+    """numba and C figures, with and without output sampling (best of ``repeats``).
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+    repeats : int
+        Timed runs of each; the best is reported.
+    with_c : bool
+        Also build and time the C version and compare its steps and samples.
+
+    Returns
+    -------
+    dict
+        ``{"sampled": {...}, "no_output": {...}}`` with counters, wall times [s], ns per
+        step attempt and per RHS evaluation, and the C figures and agreement.
+    """
     n_samples = n_output_samples(case)
     run_numba(case, 0)  # compile / load from cache
     figures: dict = {}
@@ -363,7 +404,24 @@ def errors(values: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
 
 
 def scipy_figures(case: Case, numba_cycle: dict, scipy_window_s: float | None) -> dict:
-    """scipy RK45 at matched accuracy, timed per case; see the module docstring."""
+    """scipy RK45 at matched accuracy, timed per case; see the module docstring.
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+    numba_cycle : dict
+        The kernel's sampled figures from :func:`kernel_and_c` (the speed-up's baseline).
+    scipy_window_s : float or None
+        Time scipy on [0, this] only and scale by the kernel's step-attempt ratio; None
+        times the whole case.
+
+    Returns
+    -------
+    dict
+        Errors of the kernel and of each scipy trial against the reference, the chosen
+        tolerance, scipy's timing [s], steps and the per-case speed-up.
+    """
     model = PlainModel(case)
     atol = np.array([case.atol_position_m] * 2 + [case.atol_velocity_m_s] * 2)
     window = dataclasses.replace(case, duration_s=ACCURACY_WINDOW_S)
@@ -431,22 +489,20 @@ def table(fig: dict) -> str:
     lines = [
         f"hipstudy kernel benchmark: default case, {fig['duration_s']:g} s "
         f"(one gait cycle), {fig['sample_rate_hz']:g} Hz output; best of {fig['repeats']}",
+        f"C flags: {fig['c_flags']}",
         f"{'':34}{'numba':>14}{'C (gcc -O3)':>14}{'numba/C':>10}",
     ]
 
-    def row(label: str, key: str, entry: dict, fmt: str, ratio: bool = False) -> None:
-        c_value = entry.get(key.replace("numba", "c"))
-        c_text = format(c_value, fmt) if c_value is not None else "-"
-        r_text = f"{entry['numba_over_c']:.2f}" if ratio and "numba_over_c" in entry else ""
-        lines.append(f"{label:34}{format(entry[key], fmt):>14}{c_text:>14}{r_text:>10}")
-
     for name, entry in (("with 50 kHz sampling", s), ("without output", n)):
         lines.append(f"-- {name}")
-        row("  wall time [ms]", "numba_wall_s", {**entry, "numba_wall_s": entry[
-            "numba_wall_s"] * 1e3, "c_wall_s": entry.get("c_wall_s", math.nan) * 1e3},
-            ".1f", ratio=True)
-        row("  ns per step attempt", "numba_ns_per_step", entry, ".0f")
-        row("  ns per RHS evaluation", "numba_ns_per_rhs", entry, ".1f")
+        for label, key, scale, fmt in (("  wall time [ms]", "wall_s", 1e3, ".1f"),
+                                       ("  ns per step attempt", "ns_per_step", 1.0, ".0f"),
+                                       ("  ns per RHS evaluation", "ns_per_rhs", 1.0, ".1f")):
+            c_value = entry.get(f"c_{key}")
+            c_text = "-" if c_value is None else format(c_value * scale, fmt)
+            ratio = "-" if c_value is None else f"{entry[f'numba_{key}'] / c_value:.2f}"
+            lines.append(f"{label:34}{format(entry[f'numba_{key}'] * scale, fmt):>14}"
+                         f"{c_text:>14}{ratio:>10}")
     lines.append(f"steps: accepted {s['accepted_steps']}, rejected {s['rejected_steps']}, "
                  f"RHS evaluations {s['rhs_evaluations']} (sampled), "
                  f"{n['rhs_evaluations']} (no output)")
@@ -461,10 +517,11 @@ def table(fig: dict) -> str:
     comp = fig.get("compile")
     if comp:
         lines.append(
-            f"compile: cold {comp['cold_first_result_s']:.1f} s to first result "
-            f"({comp['cold_first_call_s']:.1f} s in the first call; target <= 20 s), warm "
-            f"{comp['warm_first_result_s']:.2f} s ({comp['warm_first_call_s']:.2f} s; "
-            "target <= 2 s)")
+            f"compile: cold {comp['cold_first_result_s']:.1f} s from launch to first result "
+            f"(target <= 20 s), warm {comp['warm_first_result_s']:.2f} s (target <= 2 s); "
+            f"of which importing hipstudy {comp['cold_import_s']:.2f} / "
+            f"{comp['warm_import_s']:.2f} s and the first integrate() call (compile or cache "
+            f"load) {comp['cold_first_call_s']:.2f} / {comp['warm_first_call_s']:.2f} s")
     sp = fig.get("scipy")
     if sp:
         lines.append(

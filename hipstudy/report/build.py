@@ -153,6 +153,8 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
         check_study(ds, name)
     sections = [_section(n, p, ds) for n, p, ds in zip(names, paths, datasets, strict=True)]
     shared = compare.shared_axes(names, [s.axes for s in sections])
+    limit = max(1, panel_limit // len(sections))
+    selections = [select_cases(s.table, cases, limit) for s in sections]
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / FIGURES_DIR).mkdir(exist_ok=True)
 
@@ -173,9 +175,7 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
 
     panels = []
     selected_total = 0
-    for section, ds in zip(sections, datasets, strict=True):
-        limit = max(1, panel_limit // len(sections))
-        chosen_rows = select_cases(section.table, cases, limit)
+    for section, ds, chosen_rows in zip(sections, datasets, selections, strict=True):
         selected_total += len(chosen_rows)
         prefix = f"{section.name}: " if len(sections) > 1 else ""
         for _, row in chosen_rows.iterrows():

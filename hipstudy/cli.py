@@ -6,6 +6,7 @@ Verbs (``hipstudy VERB --help`` for each):
 - ``status STORE``
 - ``query STORE [--where EXPR] [--vars a,b,c] [--format table|csv|json]``
 - ``wav STORE --case SELECTOR --out FILE.wav``
+- ``report STORE [--compare STORE2 ...] --out DIR [--cases EXPR]``
 
 Exit codes: 0 success, 1 some case failed, 2 a user error (one line on stderr, nothing
 written), 130 interrupted (finished cases are kept; rerun the same command to resume).
@@ -86,9 +87,9 @@ def _format_single(ds: object) -> list[str]:
 def cmd_run(args: argparse.Namespace) -> int:
     """``hipstudy run``: plan the study, run what is missing, print a summary."""
     from hipstudy.study import load_study, open_study, plan_study, run_study
-    from hipstudy.study.definition import DEFAULT_STUDY
+    from hipstudy.study.definition import default_study
 
-    definition = load_study(args.study or DEFAULT_STUDY)
+    definition = load_study(args.study) if args.study else default_study()
     plan = plan_study(definition, args.overrides, multirun=args.multirun,
                       zips=_zips(args.zip), analyse=not args.no_analysis)
     summary = run_study(plan, fresh=args.fresh, progress=not args.no_progress,
@@ -176,6 +177,15 @@ def cmd_wav(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    """``hipstudy report``: the HTML/Markdown comparison report of one or more stores."""
+    from hipstudy.report import build_report
+
+    index = build_report([args.store, *args.compare], args.out, cases=args.cases)
+    print(f"{index}: report of {', '.join([args.store, *args.compare])}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hipstudy`` command."""
     parser = argparse.ArgumentParser(
@@ -219,6 +229,15 @@ def build_parser() -> argparse.ArgumentParser:
                      help="dim=value,dim=value (every grid dim) or the case id")
     wav.add_argument("--out", required=True, metavar="FILE.wav")
     wav.set_defaults(handler=cmd_wav)
+
+    report = verbs.add_parser("report", help="HTML/Markdown report with figures")
+    report.add_argument("store")
+    report.add_argument("--compare", nargs="+", default=[], metavar="STORE",
+                        help="further stores compared with the first on shared axes")
+    report.add_argument("--out", required=True, metavar="DIR")
+    report.add_argument("--cases", metavar="EXPR",
+                        help="pandas query choosing the cases with per-case panels and audio")
+    report.set_defaults(handler=cmd_report)
     return parser
 
 

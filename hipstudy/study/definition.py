@@ -116,3 +116,10 @@ def load_study(name: str) -> StudyDefinition:
         raise ConfigError(f"studies/{name}.yaml zip={zips}: give a mapping name: [key, key].")
     return StudyDefinition(name, str(data.get("description") or ""), tuple(overrides), sweeps,
                            {str(k): [str(x) for x in v] for k, v in zips.items()})
+
+
+def default_study() -> StudyDefinition:
+    """The study of a plain ``hipstudy run``: ``default.yaml`` if present, else no grid."""
+    if DEFAULT_STUDY in available_studies():
+        return load_study(DEFAULT_STUDY)
+    return StudyDefinition(DEFAULT_STUDY, "one case of the default configuration")

@@ -43,7 +43,8 @@ def cases_frame(ds: xr.Dataset, variables: list[str] | None = None) -> pd.DataFr
     """
     dims = grid_dims(ds)
     names = table_variables(ds) if variables is None else variables
-    coords = [c for c in ds.coords if set(ds[c].dims) <= set(dims) and ds[c].dims]
+    coords = list(dims) + [c for c in ds.coords if c not in dims and ds[c].dims and
+                           set(ds[c].dims) <= set(dims)]
     sub = ds[names].reset_coords(drop=True).load() if names else xr.Dataset()
     rows = []
     for index in np.ndindex(*(ds.sizes[d] for d in dims)):

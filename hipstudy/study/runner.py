@@ -14,6 +14,7 @@ import os
 import sys
 import time
 import uuid
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -150,9 +151,14 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
     if int(n_workers) < 1:
         raise ConfigError(f"cluster.n_workers={n_workers}: must be >= 1 (or null: all cores).")
     n_workers = min(int(n_workers), n_tasks or int(n_workers))
-    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                      dashboard_address=cluster.get("dashboard_address", ":8787"),
-                      silence_logs=logging.ERROR) as local, Client(local) as client:
+    with warnings.catch_warnings():
+        # distributed moves the dashboard to a free port and says so; we print the link.
+        warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
+                                category=UserWarning)
+        local = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                             dashboard_address=cluster.get("dashboard_address", ":8787"),
+                             silence_logs=logging.ERROR)
+    with local, Client(local) as client:
         yield client
 
 
@@ -234,6 +240,8 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
         run holds its lock. Nothing is written in these cases.
     """
     start = time.perf_counter()
+    if plan.store.exists():
+        store_attrs(plan.store)
     schema, other_sizes = probe_schema(plan)
     layout = layout_of(plan, schema, other_sizes)
     exists = _check_store(plan, layout)

@@ -1,0 +1,57 @@
+"""Fixtures for study tests: the ``hipstudy`` command in a subprocess, a tiny study."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = ["solver.duration_s=0.005", "cluster.n_workers=2"]
+"""5 ms of simulated time per case (251 samples): ~0.1 s per case with the analysis."""
+GRID_FILE = """\
+description: 2 cup radii x 2 friction cases, 5 ms each (tests).
+overrides:
+  - solver.duration_s=0.005
+grid:
+  implant.cup_radius_mm: 25,16
+  friction: dry,low
+"""
+
+
+def hipstudy_env(studies: Path | None = None) -> dict:
+    """Environment for a ``hipstudy`` subprocess (this checkout first on the path)."""
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    if studies is not None:
+        env["HIPSTUDY_STUDIES"] = str(studies)
+    return env
+
+
+def run_cli(args: list[str], cwd: Path, studies: Path | None = None,
+            timeout: float = 120.0) -> subprocess.CompletedProcess:
+    """Run ``python -m hipstudy.cli ARGS`` and return the finished process."""
+    return subprocess.run([sys.executable, "-m", "hipstudy.cli", *args], cwd=cwd,
+                          env=hipstudy_env(studies), capture_output=True, text=True,
+                          timeout=timeout)
+
+
+@pytest.fixture(scope="session")
+def studies_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A studies folder with the test grid ``grid2x2``."""
+    folder = tmp_path_factory.mktemp("studies")
+    (folder / "grid2x2.yaml").write_text(GRID_FILE)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def grid_store(tmp_path_factory: pytest.TempPathFactory, studies_dir: Path) -> Path:
+    """The ``grid2x2`` study run once from its study file (4 cases, all ok)."""
+    work = tmp_path_factory.mktemp("grid")
+    store = work / "grid.zarr"
+    done = run_cli(["run", "--study", "grid2x2", "--no-progress", "cluster.n_workers=2",
+                    f"study.store={store}"], work, studies_dir)
+    assert done.returncode == 0, done.stderr
+    return store

@@ -1,0 +1,108 @@
+"""``hipstudy`` verbs on a finished store, and bad input: one line, exit 2, nothing written."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.io import wavfile
+
+from hipstudy import open_study
+from tests.study.conftest import TINY, run_cli
+
+
+def test_query_prints_one_row_per_case(grid_store, tmp_path):
+    done = run_cli(["query", str(grid_store), "--vars", "max_penetration,status",
+                    "--format", "json"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = json.loads(done.stdout)
+    assert len(rows) == 4
+    assert {(r["cup_radius_mm"], r["friction"]) for r in rows} == {
+        (25.0, "dry"), (25.0, "low"), (16.0, "dry"), (16.0, "low")}
+    ds = open_study(grid_store)
+    for row in rows:  # the JSON carries the stored float64 value to 15 digits
+        stored = float(ds.max_penetration.sel(cup_radius_mm=row["cup_radius_mm"],
+                                              friction=row["friction"]))
+        assert row["max_penetration"] == pytest.approx(stored, rel=1e-14)
+        assert row["status"] == "ok"
+
+
+def test_query_where_filters_and_csv(grid_store, tmp_path):
+    done = run_cli(["query", str(grid_store), "--where",
+                    "friction == 'dry' and cup_radius_mm >= 16", "--vars", "n_impacts",
+                    "--format", "csv"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.strip().splitlines()
+    assert lines[0] == "cup_radius_mm,friction,n_impacts"
+    assert len(lines) == 3 and all(",dry," in line for line in lines[1:])
+
+
+def test_status_counts(grid_store, tmp_path):
+    done = run_cli(["status", str(grid_store)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "cup_radius_mm (2) x friction (2)" in done.stdout
+    assert "ok 4, failed 0, missing 0" in done.stdout
+
+
+def test_wav_of_one_case(grid_store, tmp_path):
+    out = tmp_path / "squeak.wav"
+    done = run_cli(["wav", str(grid_store), "--case", "cup_radius_mm=25,friction=dry",
+                    "--out", str(out)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    rate, pcm = wavfile.read(out)
+    # write_squeak_wav loops to >= 3 s at 44.1 kHz, normalised to 0.9 of full scale.
+    assert rate == 44100 and pcm.size >= 3 * 44100
+    assert np.max(np.abs(pcm)) == pytest.approx(0.9 * 32767, rel=0.01)
+
+
+def test_single_case_run_prints_the_summary(tmp_path):
+    store = tmp_path / "one.zarr"
+    done = run_cli(["run", "--no-progress", *TINY, f"study.store={store}"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "1 ok, 0 failed, 0 skipped" in done.stdout
+    for label in ("max penetration", "peak normal force", "dominant frequency",
+                  "stick / slip", "response", "steps", "wall time"):
+        assert label in done.stdout
+    ds = open_study(store)
+    assert ds.status.item() == "ok" and set(ds.sizes) == {"time", "peak"}
+    shown = float(done.stdout.split("max penetration")[1].split("µm")[0])
+    assert shown == pytest.approx(float(ds.max_penetration) * 1e6, rel=1e-3)  # 4 digits
+
+
+def _bad(tmp_path, args, studies=None):
+    before = sorted(p.name for p in tmp_path.iterdir())
+    done = run_cli(args, tmp_path, studies)
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert done.stderr.startswith("hipstudy: error: ") and done.stderr.count("\n") == 1
+    assert "Traceback" not in done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    return done.stderr
+
+
+@pytest.mark.parametrize(("args", "match"), [
+    (["run", "--study", "nope"], "--study nope: unknown study"),
+    (["run", "-m", "implant.cup_radius_mm=25,,16"], "malformed override"),
+    (["run", "-m", "implant.cup_radius_mm=25,16", "implant.nope=1,2"], "implant.nope"),
+    (["run", "implant.cup_radius_mm=25,16"], "needs -m"),
+    (["run", "implant.clearance_mm=30"], "implant.clearance_mm=30"),
+    (["run", "--zip", "position=initial.x_mm", "-m", "initial.x_mm=0,0.01"], "zip position"),
+])
+def test_bad_run_input(tmp_path, studies_dir, args, match):
+    assert match in _bad(tmp_path, [*args, "study.store=s.zarr"], studies_dir)
+
+
+def test_not_a_store(tmp_path):
+    (tmp_path / "plain").mkdir()
+    (tmp_path / "plain" / "data.txt").write_text("not zarr")
+    assert "not a hipstudy study store" in _bad(tmp_path, ["status", "plain"])
+    assert "not a hipstudy study store" in _bad(
+        tmp_path, ["run", "--fresh", *TINY, "study.store=plain"])
+
+
+def test_conflicting_grid_is_refused(grid_store, tmp_path, studies_dir):
+    before = {p: p.stat().st_mtime_ns for p in grid_store.rglob("*")}
+    message = _bad(tmp_path, ["run", "-m", "implant.cup_radius_mm=25,20", "friction=dry,low",
+                              *TINY, f"study.store={grid_store}"])
+    assert "belongs to another grid" in message and "cup_radius_mm=[25.0, 16.0]" in message
+    assert {p: p.stat().st_mtime_ns for p in grid_store.rglob("*")} == before

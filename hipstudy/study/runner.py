@@ -61,6 +61,9 @@ class RunSummary:
         dask workers used (0 when nothing needed to run).
     elapsed_s : float
         Wall time of the run [s].
+    compute_s : float
+        Wall time from the first task submitted to the last one done, after the
+        cluster start and numba warm-up [s].
     """
 
     store: Path
@@ -72,6 +75,7 @@ class RunSummary:
     results: list = field(default_factory=list)
     n_workers: int = 0
     elapsed_s: float = 0.0
+    compute_s: float = 0.0
 
 
 def _describe_conflict(stored: dict, layout: StoreLayout, plan: StudyPlan,
@@ -185,6 +189,7 @@ def _tasks(plan: StudyPlan, layout: StoreLayout, pending: list[int], run_id: str
 def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: RunSummary,
              progress: bool) -> None:
     client.register_plugin(WarmUp(plan.probe_yaml, plan.analyse))
+    start = time.perf_counter()
     futures = {client.submit(run_case, task, key=f"hipstudy-{task.case_id}-{task.run_id}",
                              pure=False): task for task in tasks}
     bar = tqdm(total=len(tasks), desc=plan.definition.name, unit="case", file=sys.stderr,
@@ -210,6 +215,7 @@ def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: Ru
             bar.set_postfix(ok=summary.ok, failed=summary.failed,
                             remaining=len(tasks) - summary.ok - summary.failed, refresh=False)
             bar.update(1)
+    summary.compute_s = time.perf_counter() - start
 
 
 def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,

@@ -43,6 +43,12 @@ MAX_CLASS_MAPS = 3
 MAX_CELL_LABELS = 200
 """Cells above which class names are not written into a class map."""
 
+MAX_LABELLED_COLUMNS = 12
+"""Columns above which cells are too narrow for class names (the colours remain)."""
+
+MAX_MAP_WIDTH_IN = 11.0
+"""Width available to the cells of a class-map row [inch]."""
+
 CLASS_ORDER = tuple(CLASS_COLOURS)
 
 
@@ -259,14 +265,15 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
     all_rows = pd.concat([s.table for s in studies])
     col_values = list(dict.fromkeys(sorted(all_rows[col_axis].unique())))
     row_values = list(dict.fromkeys(sorted(all_rows[row_axis].unique()))) if row_axis else [""]
-    width_cells = 0.9 * max(len(col_values), 3)
+    cell_in = min(0.9, MAX_MAP_WIDTH_IN / (ncols * max(len(col_values), 3)))
+    width_cells = cell_in * max(len(col_values), 3)
     fig = new_figure((width_cells + 1.2) * ncols + 1.6,
                      (0.55 * max(len(row_values), 2) + 1.3) * nrows)
     panels = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     for ax, (title, rows, n_groups) in zip(panels, facets, strict=False):
         codes = _class_codes(rows, row_axis, col_axis, row_values, col_values)
         ax.imshow(codes, cmap=cmap, norm=norm, origin="lower", aspect="auto")
-        if codes.size <= MAX_CELL_LABELS:
+        if codes.size <= MAX_CELL_LABELS and len(col_values) <= MAX_LABELLED_COLUMNS:
             for (i, j), code in np.ndenumerate(codes):
                 name = CLASS_ORDER[code]
                 ax.text(j, i, name.replace("-", "-\n", 1) if len(col_values) > 4 else name,

@@ -17,6 +17,13 @@ SHORT = ["solver.duration_s=0.05", "cluster.n_workers=2"]
 """50 ms per case (2501 samples at 50 kHz): enough for a 20 ms spectrogram and peaks."""
 
 
+def run_cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    """Run ``python -m hipstudy.cli ARGS`` with this checkout first on the path."""
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    return subprocess.run([sys.executable, "-m", "hipstudy.cli", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
 GRID = ["implant.cup_radius_mm=25,16", "friction=dry,low"]
 
 
@@ -25,11 +32,7 @@ def grid_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """cup_radius_mm (25, 16) × friction (dry, low) by ``hipstudy run -m``: 4 cases, all ok."""
     work = tmp_path_factory.mktemp("report_store")
     store = work / "grid.zarr"
-    env = dict(os.environ, PYTHONPATH=str(REPO))
-    done = subprocess.run(
-        [sys.executable, "-m", "hipstudy.cli", "run", "-m", "--no-progress", *GRID, *SHORT,
-         f"study.store={store}"], cwd=work, env=env, capture_output=True, text=True,
-        timeout=300)
+    done = run_cli(["run", "-m", "--no-progress", *GRID, *SHORT, f"study.store={store}"], work)
     assert done.returncode == 0, done.stderr
     return store
 

@@ -23,6 +23,7 @@ from hipstudy.report.comparison_figures import (
     comparison_figure,
 )
 from hipstudy.report.data import case_dataset, case_geometry, case_table, grid_axes
+from tests.report.conftest import run_cli
 
 
 class PageParser(HTMLParser):
@@ -241,3 +242,15 @@ def test_a_100_case_report_takes_well_under_a_minute(grid_store: Path, tmp_path:
     assert len(parse(index).rows) == 100
     assert len(list((tmp_path / "figures").glob("case_*.png"))) == 8
     assert elapsed < 30.0, elapsed
+
+
+def test_cli_report_writes_the_page_and_refuses_a_non_store(grid_store: Path,
+                                                            tmp_path: Path) -> None:
+    ok = run_cli(["report", str(grid_store), "--out", str(tmp_path / "cli"),
+                  "--cases", "cup_radius_mm == 16 and friction == 'low'"], tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert (tmp_path / "cli" / "index.html").is_file()
+    assert (tmp_path / "cli" / "summary.csv").is_file()
+    bad = run_cli(["report", str(tmp_path), "--out", str(tmp_path / "bad")], tmp_path)
+    assert bad.returncode != 0
+    assert "hipstudy: error:" in bad.stderr and "Traceback" not in bad.stderr

@@ -139,6 +139,9 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     if len(rates) > 1:
         raise ConfigError(f"solver.sample_rate_hz={sorted(rates)}: every case of a study shares "
                           "one time axis; give a single sample rate.")
+    if cfg.cluster.name == "address" and OmegaConf.is_missing(cfg.cluster, "address"):
+        raise ConfigError("cluster.address=???: cluster=address needs the scheduler, e.g. "
+                          "cluster.address=tcp://HOST:8786.")
     probe = compose(list(grid.cases()[0].overrides) + [f"solver.duration_s={PROBE_DURATION_S}"])
     return StudyPlan(definition, tuple(command_overrides), grid, cases, Path(stores.pop()),
                      OmegaConf.to_container(cfg.cluster, resolve=True), analyse,

@@ -11,8 +11,8 @@ from hipstudy.config.case import Case
 from hipstudy.solver import kernel as k
 from hipstudy.solver.tableaux import RKF45, Tableau
 
-STEP_BUDGET = 200_000
-"""Step attempts per kernel call between wall-clock checks (~0.1 s of work)."""
+STEP_BUDGET = 20_000
+"""Step attempts per kernel call between guard checks (~10 ms of work; a call costs ~µs)."""
 
 FAILURE_REASONS = {
     k.STATUS_MIN_STEP: "step size fell below solver.min_step_s",
@@ -116,7 +116,9 @@ class Stepper:
         start = time.perf_counter()
         try:
             while True:
-                status = k.advance(t_end_s, STEP_BUDGET, self.params, *self.profile,
+                spent = int(self.counters[k.C_ACCEPTED] + self.counters[k.C_REJECTED])
+                budget = min(STEP_BUDGET, self.case.max_steps - spent)
+                status = k.advance(t_end_s, budget, self.params, *self.profile,
                                    *self.tableau, self.stages, self.state, self.counters,
                                    self.out)
                 if status == k.STATUS_DONE:

@@ -151,7 +151,7 @@ def cmd_query(args: argparse.Namespace) -> int:
     elif args.format == "json":
         print(to_json(frame))
     else:
-        print(frame.to_string(index=False) if len(frame) else
+        print(frame.to_string(index=False, float_format=lambda v: f"{v:.6g}") if len(frame) else
               f"no case matches (grid dims: {', '.join(grid_dims(ds)) or 'none'}).")
     return 0
 

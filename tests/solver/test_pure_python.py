@@ -1,0 +1,68 @@
+"""The compiled kernel and its pure-Python twin (NUMBA_DISABLE_JIT=1) give the same result."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.solver.cases import run_case
+
+REPO = Path(__file__).resolve().parents[2]
+CHANNELS = ("x", "y", "vx", "vy", "ax", "ay", "penetration", "penetration_rate",
+            "normal_force", "friction_force", "sliding_velocity")
+COUNTERS = ("accepted_steps", "rejected_steps", "rhs_evaluations", "n_impacts")
+CASES = {
+    # Onset and sustained contact under the ISO load with dry friction and rotation.
+    "default": ["solver.duration_s=0.003"],
+    # Two frictional impacts and a separation, no load.
+    "impacts": ["gait=constant", "gait.load_n=0", "initial.x_mm=0", "initial.y_mm=0.001",
+                "initial.vx_m_s=0.05", "solver.duration_s=0.004"],
+}
+SCRIPT = """
+import sys
+import numpy as np
+from tests.solver.test_pure_python import CASES, result
+np.savez(sys.argv[1], **{name: result(overrides) for name, overrides in CASES.items()})
+"""
+
+
+def result(overrides):
+    """Sampled channels followed by the counters, as one float array."""
+    ds, _ = run_case(overrides)
+    samples = np.column_stack([ds[c].values for c in CHANNELS]).ravel()
+    return np.concatenate([samples, [float(ds[c].item()) for c in COUNTERS]])
+
+
+@pytest.fixture(scope="module")
+def pure_python(tmp_path_factory):
+    path = tmp_path_factory.mktemp("nojit") / "out.npz"
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1",
+               PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    subprocess.run([sys.executable, "-c", SCRIPT, str(path)], cwd=REPO, env=env, check=True,
+                   capture_output=True, timeout=300)
+    with np.load(path) as data:
+        return {name: data[name] for name in CASES}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_compiled_and_pure_python_kernels_agree(pure_python, name):
+    compiled = result(CASES[name])
+    twin = pure_python[name]
+    n = len(COUNTERS)
+    # The same algorithm takes the same steps: identical counters.
+    np.testing.assert_array_equal(compiled[-n:], twin[-n:])
+    a = compiled[:-n].reshape(-1, len(CHANNELS))
+    b = twin[:-n].reshape(-1, len(CHANNELS))
+    # Not bit-identical: numba/LLVM lowers some operations differently from CPython (e.g. a
+    # compiled x**0.5 differs from CPython's pow in the last bit for ~0.1 % of arguments).
+    # That 1-ulp difference (~1e-20 m in y) first shows at the first contact sample;
+    # δ = r - c cancels ~7 digits and the stiff contact turns it into ~1e-13 relative in
+    # forces and accelerations (measured ≤ 8e-12 of a channel's maximum, in ax, whose
+    # maximum is small). Asserted: positions to 1e-13 c, every channel to 1e-9 of its max.
+    clearance = 0.05e-3
+    np.testing.assert_allclose(a[:, :2], b[:, :2], rtol=0, atol=1e-13 * clearance)
+    scale = np.abs(a).max(axis=0)
+    assert np.all(np.abs(a - b) <= 1e-9 * scale), np.max(np.abs(a - b) / scale, axis=0)

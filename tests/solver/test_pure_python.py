@@ -56,12 +56,11 @@ def test_compiled_and_pure_python_kernels_agree(pure_python, name):
     np.testing.assert_array_equal(compiled[-n:], twin[-n:])
     a = compiled[:-n].reshape(-1, len(CHANNELS))
     b = twin[:-n].reshape(-1, len(CHANNELS))
-    # Not bit-identical: numba/LLVM lowers some operations differently from CPython (e.g. a
-    # compiled x**0.5 differs from CPython's pow in the last bit for ~0.1 % of arguments).
-    # That 1-ulp difference (~1e-20 m in y) first shows at the first contact sample;
-    # δ = r - c cancels ~7 digits and the stiff contact turns it into ~1e-13 relative in
-    # forces and accelerations (measured ≤ 8e-12 of a channel's maximum, in ax, whose
-    # maximum is small). Asserted: positions to 1e-13 c, every channel to 1e-9 of its max.
+    # Measured: bit-identical (every difference 0) since the kernel takes √δ with math.sqrt.
+    # A compiled x**0.5 differed from CPython's pow in the last bit for ~0.1 % of arguments;
+    # such a 1-ulp difference (~1e-20 m in y) at a contact sample is amplified by δ = r - c
+    # (~7 digits cancel) and the stiff contact to ≤ 1e-11 of a channel's maximum, so the
+    # bounds leave room for it: positions to 1e-13 c, every channel to 1e-9 of its maximum.
     clearance = 0.05e-3
     np.testing.assert_allclose(a[:, :2], b[:, :2], rtol=0, atol=1e-13 * clearance)
     scale = np.abs(a).max(axis=0)

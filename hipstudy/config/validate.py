@@ -14,6 +14,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from hipstudy.errors import ConfigError
 from hipstudy.physics.friction import FRICTION_LAWS
+from hipstudy.physics.gait import csv_profile
 
 GAIT_NAMES = ("iso14242_1", "constant", "csv")
 SOLVER_METHODS = ("rkf45", "dopri54")
@@ -128,8 +129,10 @@ def validate(cfg: DictConfig) -> None:
         if OmegaConf.select(cfg, key, default=None) is not None:
             low = 0.0 if key in ("gait.period_s", "gait.load_scale") else None
             _check_rule(cfg, Rule(key, low, open_low=low is not None))
-    if cfg.gait.name == "csv" and OmegaConf.is_missing(cfg.gait, "path"):
-        raise ConfigError("gait.path=???: gait=csv needs gait.path=FILE.csv (a CSV profile).")
+    if cfg.gait.name == "csv":
+        if OmegaConf.is_missing(cfg.gait, "path"):
+            raise ConfigError("gait.path=???: gait=csv needs gait.path=FILE.csv (a CSV profile).")
+        csv_profile(cfg.gait.path, periodic=bool(cfg.gait.get("periodic", True)))
     _check_initial(cfg)
 
 

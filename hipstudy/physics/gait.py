@@ -171,10 +171,11 @@ _COLUMNS = {"time": "time", "t": "time", "f_x": "f_x", "fx": "f_x", "f_y": "f_y"
             "omega": "omega", "ω": "omega"}
 _UNITS = {
     "time": {"s": 1.0, "ms": 1e-3},
-    "f_x": {"n": 1.0, "kn": 1e3},
-    "f_y": {"n": 1.0, "kn": 1e3},
+    "f_x": {"N": 1.0, "kN": 1e3},
+    "f_y": {"N": 1.0, "kN": 1e3},
     "omega": {"rad/s": 1.0, "deg/s": math.pi / 180.0},
 }
+"""Accepted units per column (matched case-insensitively) and their factor to SI."""
 
 
 def _parse_header(header: list[str], path: Path) -> list[tuple[str, float]]:
@@ -186,13 +187,14 @@ def _parse_header(header: list[str], path: Path) -> list[tuple[str, float]]:
         if key is None:
             parsed.append(("", 1.0))
             continue
-        if unit not in _UNITS[key]:
+        factors = {name.lower(): factor for name, factor in _UNITS[key].items()}
+        if unit not in factors:
             valid = ", ".join(_UNITS[key])
             raise ProfileError(
                 f"gait.path={path}: column '{raw.strip()}' needs a unit in brackets, one of "
                 f"[{valid}]."
             )
-        parsed.append((key, _UNITS[key][unit]))
+        parsed.append((key, factors[unit]))
     missing = [c for c in _UNITS if c not in [k for k, _ in parsed]]
     if missing:
         raise ProfileError(

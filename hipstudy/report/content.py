@@ -21,9 +21,10 @@ MODEL_SUMMARY = (
     "Hertzian contact with Stribeck (or Coulomb) friction, integrated by an adaptive "
     "RKF45 solver.",
     "The head acceleration is read as the squeak (peaks of its spectrum in the audible band), "
-    "stick/slip is contact with sliding below a threshold, and the penetration series "
-    "classifies the response as periodic, quasi-periodic, chaotic or unresolved (Lyapunov "
-    "exponent, 0-1 test, stroboscopic periodicity).",
+    "stick/slip is contact with sliding below a threshold, and the tangential acceleration "
+    "with the model's Lyapunov exponent classifies the response as periodic, quasi-periodic, "
+    "chaotic or unresolved (two-trajectory Lyapunov exponent, 0-1 test, stroboscopic "
+    "periodicity).",
 )
 """The model in two sentences."""
 

@@ -1,15 +1,40 @@
 """Run a planned study on dask: check or create the store, lock it, run what is missing.
 
 Resume: a case whose ``status`` is ``ok`` is skipped (its id is the planned id, checked
-with the grid); failed and missing cases run again. Every case is a dask task that
-simulates, writes and commits its own region (see :mod:`hipstudy.study.store`); the
-driver only collects small summaries as tasks complete. dask does the scheduling,
-retries after worker loss (``distributed.scheduler.allowed-failures``) and load balance.
+with the grid); failed and missing cases run again.
+
+Who writes the store: the workers, each case straight into its own chunks (see
+:mod:`hipstudy.study.store`), then its ``status``. The driver only sends plain-data
+tasks (config YAML, store layout: a few kB) and collects small summaries. Returning
+results to the driver instead would move every time series (~0.1 MB per 0.05 s case,
+MBs for seconds of gait) through the scheduler and one process, serialise all writes in
+the driver, and keep finished results in driver memory until written, so a driver crash
+would lose them; written on the worker, a case is durable the moment it completes, the
+driver's memory does not grow with the grid, and the write runs in parallel. The price is
+a store every worker can reach at the same path (a shared file system); chunk-per-case
+writes never overlap, so parallel writers need no coordination. The driver writes only
+what a worker could not: the store's creation, run records, and a ``failed`` status for a
+case whose task was lost.
+
+dask does the scheduling, load balance and fault tolerance: a task whose worker dies is
+rerun elsewhere (cases of it already committed by this run are kept, see
+:func:`~hipstudy.study.worker.run_cases`); a task that took down
+``distributed.scheduler.allowed-failures`` + 1 workers raises ``KilledWorker``, and the
+driver reruns a batch's unfinished cases one per task to isolate the culprit and records
+a lone case that kills its workers as ``failed`` with that reason, instead of looping.
+
+Tasks: a case is one task unless it is very short. dask's cost per task on loopback is a
+few ms (scheduling, two messages, the summary back; ``benchmarks/campaign.py`` measures
+it), and the store write ~30 ms per case; cases estimated under
+:data:`MIN_TASK_S` are grouped so one task takes about that long, and never fewer than
+:data:`TASKS_PER_WORKER` tasks per worker, so load balance and loss after a worker death
+stay small.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import os
 import sys
 import time
@@ -20,25 +45,38 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import dask
 import numpy as np
-from distributed import Client, LocalCluster, as_completed
+from distributed import Client, KilledWorker, LocalCluster, as_completed
+from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from hipstudy.errors import ConfigError, StoreError
 from hipstudy.study.lock import StoreLock
 from hipstudy.study.plan import StudyPlan, layout_of, probe_schema
+from hipstudy.study.preload import local_numba_cache
 from hipstudy.study.provenance import git_commit, provenance, utc_now
 from hipstudy.study.store import (
     StoreLayout,
     create_store,
+    read_case_status,
     read_status,
     remove_store,
     store_attrs,
     update_attrs,
 )
-from hipstudy.study.worker import CaseTask, WarmUp, record_failure, run_case
+from hipstudy.study.worker import CaseTask, WarmUp, kept_result, record_failure, run_cases
 
 CONNECT_TIMEOUT_S = 30.0
+MIN_TASK_S = 0.05
+"""Cases estimated shorter than this [s] are grouped into tasks of about this length."""
+TASKS_PER_WORKER = 4
+"""Batching never leaves fewer tasks than this per worker."""
+JOBQUEUE_CLASSES = {"slurm": "SLURMCluster", "pbs": "PBSCluster"}
+JOB_KEYS = ("cores", "processes", "memory", "walltime", "queue", "account",
+            "job_extra_directives", "job_script_prologue", "local_directory", "interface")
+WORKER_PRELOAD = ["--preload", "hipstudy.study.preload"]
+JOB_START_TIMEOUT_S = 3600.0
 
 
 @dataclass
@@ -64,6 +102,8 @@ class RunSummary:
     compute_s : float
         Wall time from the first task submitted to the last one done, after the
         cluster start and numba warm-up [s].
+    batch_size : int
+        Cases per dask task (see :func:`batch_size`).
     """
 
     store: Path
@@ -76,6 +116,7 @@ class RunSummary:
     n_workers: int = 0
     elapsed_s: float = 0.0
     compute_s: float = 0.0
+    batch_size: int = 1
 
 
 def _describe_conflict(stored: dict, layout: StoreLayout, plan: StudyPlan,
@@ -119,25 +160,80 @@ def _check_store(plan: StudyPlan, layout: StoreLayout) -> bool:
     return True
 
 
-@contextmanager
-def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
-    """A dask client: a local cluster made and closed here, or an existing scheduler.
+def jobqueue_cluster(cluster: dict) -> object:
+    """A dask-jobqueue cluster (``SLURMCluster`` or ``PBSCluster``) from a ``cluster`` config.
 
-    Parameters
-    ----------
-    cluster : dict
-        The ``cluster`` config: ``name`` ``local`` (``n_workers``: default all cores,
-        processes with one thread each, ``dashboard_address``) or ``address``
-        (``address``: ``tcp://HOST:PORT`` of a running ``dask scheduler``).
-    n_tasks : int, optional
-        Cases to run: a local cluster starts no more workers than that.
+    Nothing is submitted: the caller scales it (``cluster.scale(jobs=n)``), and
+    ``job_script()`` shows what would be. Workers run ``processes`` per job with one
+    thread each and the :mod:`hipstudy.study.preload` warm-up.
 
     Raises
     ------
     ConfigError
-        ``cluster.address`` does not answer, or ``cluster.n_workers`` is not positive.
+        dask-jobqueue is not installed, or ``cluster.name`` is not ``slurm``/``pbs``.
     """
-    if cluster.get("name") == "address":
+    name = cluster.get("name")
+    if name not in JOBQUEUE_CLASSES:
+        raise ConfigError(f"cluster.name={name}: a batch-system preset is one of "
+                          f"{', '.join(JOBQUEUE_CLASSES)}.")
+    try:
+        import dask_jobqueue
+    except ImportError:
+        raise ConfigError(f"cluster={name} needs dask-jobqueue: pip install "
+                          "'hipstudy[hpc]'.") from None
+    options = {key: cluster[key] for key in JOB_KEYS if cluster.get(key) not in (None, [])}
+    processes = int(options.get("processes", 1))
+    options["cores"] = int(options.get("cores", processes))
+    options.setdefault("memory", "4GB")
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
+                                category=UserWarning)
+        return getattr(dask_jobqueue, JOBQUEUE_CLASSES[name])(
+            **options, worker_extra_args=WORKER_PRELOAD,
+            scheduler_options={"dashboard_address": cluster.get("dashboard_address",
+                                                                ":8787")})
+
+
+def scheduler_config(cluster: dict) -> dict:
+    """dask config for a scheduler hipstudy starts: bounded retries, one task per worker.
+
+    ``worker-saturation`` 1.0 sends a worker its next task only when it is free: a task
+    dask has already queued on a worker counts as a failure when that worker dies, so
+    with the default (1.1, a second task queued) an innocent case next to one that kills
+    its workers would be blamed, and retried, with it.
+    """
+    allowed = cluster.get("allowed_failures")
+    config = {"distributed.scheduler.worker-saturation": 1.0}
+    if allowed is None:
+        return config
+    if int(allowed) < 0:
+        raise ConfigError(f"cluster.allowed_failures={allowed}: must be >= 0.")
+    return {**config, "distributed.scheduler.allowed-failures": int(allowed)}
+
+
+@contextmanager
+def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
+    """A dask client: a cluster made and closed here, or an existing scheduler.
+
+    Parameters
+    ----------
+    cluster : dict
+        The ``cluster`` config. ``name``: ``local`` (``n_workers``: default all cores,
+        processes with one thread each, ``dashboard_address``), ``address``
+        (``address``: ``tcp://HOST:PORT`` of a running ``dask scheduler``), or ``slurm``
+        / ``pbs`` (``n_jobs`` batch jobs, see :func:`jobqueue_cluster`). ``local`` and
+        the batch presets run the scheduler here, with ``allowed_failures``.
+    n_tasks : int, optional
+        Tasks to run: a local cluster starts no more workers than that.
+
+    Raises
+    ------
+    ConfigError
+        ``cluster.address`` does not answer, ``cluster.n_workers`` is not positive, or a
+        batch preset without dask-jobqueue.
+    """
+    name = cluster.get("name")
+    if name == "address":
         address = cluster.get("address")
         try:
             client = Client(address, timeout=CONNECT_TIMEOUT_S)
@@ -151,11 +247,19 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
         finally:
             client.close()
         return
+    if name in JOBQUEUE_CLASSES:
+        with dask.config.set(scheduler_config(cluster)):
+            batch = jobqueue_cluster(cluster)
+        with batch, Client(batch) as client:
+            batch.scale(jobs=int(cluster.get("n_jobs") or 1))
+            client.wait_for_workers(1, timeout=JOB_START_TIMEOUT_S)
+            yield client
+        return
     n_workers = cluster.get("n_workers") or os.cpu_count() or 1
     if int(n_workers) < 1:
         raise ConfigError(f"cluster.n_workers={n_workers}: must be >= 1 (or null: all cores).")
     n_workers = min(int(n_workers), n_tasks or int(n_workers))
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), dask.config.set(scheduler_config(cluster)):
         # distributed moves the dashboard to a free port and says so; we print the link.
         warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
                                 category=UserWarning)
@@ -186,36 +290,119 @@ def _tasks(plan: StudyPlan, layout: StoreLayout, pending: list[int], run_id: str
                      plan.cases[i].case_id, run_id, plan.analyse) for i in pending]
 
 
-def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: RunSummary,
-             progress: bool) -> None:
-    client.register_plugin(WarmUp(plan.probe_yaml, plan.analyse))
+def batch_size(cluster: dict, case_s: float, n_cases: int, n_workers: int) -> int:
+    """Cases per task: ``cluster.batch_size``, or enough short cases for a ~50 ms task.
+
+    Parameters
+    ----------
+    cluster : dict
+        The ``cluster`` config (``batch_size``: an int, or null for automatic).
+    case_s : float
+        Estimated time of one case [s].
+    n_cases, n_workers : int
+        Cases to run and workers to run them.
+
+    Raises
+    ------
+    ConfigError
+        ``cluster.batch_size`` is not a positive integer.
+    """
+    fixed = cluster.get("batch_size")
+    if fixed is not None:
+        if not isinstance(fixed, int) or fixed < 1:
+            raise ConfigError(f"cluster.batch_size={fixed}: must be a positive integer "
+                              "(or null: automatic).")
+        return fixed
+    if not case_s >= 0 or case_s >= MIN_TASK_S:
+        return 1
+    wanted = math.ceil(MIN_TASK_S / max(case_s, 1e-6))
+    most = max(1, n_cases // (TASKS_PER_WORKER * max(n_workers, 1)))
+    return max(1, min(wanted, most))
+
+
+def estimate_case_s(plan: StudyPlan) -> float:
+    """An upper estimate of one case's simulation and analysis time on this host [s].
+
+    The probe case (kernels already compiled by :func:`probe_schema`) is timed and
+    scaled by the longest case's simulated time over the probe's: its fixed costs
+    scale too, so short cases are never underestimated.
+    """
+    from hipstudy.solver import simulate
+
+    probe = OmegaConf.create(plan.probe_yaml)
     start = time.perf_counter()
-    futures = {client.submit(run_case, task, key=f"hipstudy-{task.case_id}-{task.run_id}",
-                             pure=False): task for task in tasks}
+    simulate(probe, analyse=plan.analyse)
+    elapsed = time.perf_counter() - start
+    longest = max(float(OmegaConf.create(c.config_yaml).solver.duration_s)
+                  for c in (plan.cases[0], plan.cases[-1]))
+    return elapsed * max(1.0, longest / float(probe.solver.duration_s))
+
+
+def _lost(task: CaseTask, exc: BaseException) -> str:
+    if isinstance(exc, KilledWorker):
+        return (f"worker lost: every worker that ran this case died ({exc.allowed_failures + 1}"
+                f" attempts, distributed.scheduler.allowed-failures={exc.allowed_failures}; "
+                f"last on {exc.last_worker.address}), e.g. out of memory")
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: RunSummary,
+             progress: bool, case_s: float) -> None:
+    client.register_plugin(WarmUp(plan.probe_yaml, plan.analyse))
+    size = batch_size(plan.cluster, case_s, len(tasks), len(client.nthreads()))
+    summary.batch_size = size
+    start = time.perf_counter()
+
+    batches: dict = {}
+
+    def submit(batch: tuple[CaseTask, ...]) -> object:
+        key = f"hipstudy-{batch[0].case_id}-{len(batch)}-{batch[0].run_id}"
+        future = client.submit(run_cases, batch, key=key, pure=False)
+        batches[future] = batch
+        return future
+
+    futures = as_completed([submit(tuple(tasks[i:i + size]))
+                            for i in range(0, len(tasks), size)])
     bar = tqdm(total=len(tasks), desc=plan.definition.name, unit="case", file=sys.stderr,
                disable=not progress, dynamic_ncols=True, mininterval=0.2)
     with bar:
-        for future in as_completed(futures):
-            task = futures[future]
+        for future in futures:
+            batch = batches.pop(future)
             try:
-                result = future.result()
-            except Exception as exc:  # noqa: BLE001 - a lost task is one failed case
-                reason = f"{type(exc).__name__}: {exc}"
-                record_failure(task, reason)
-                result = {"index": task.index, "case_id": task.case_id, "status": "failed",
-                          "error": reason}
-            summary.results.append(result)
-            if result["status"] == "ok":
-                summary.ok += 1
-            else:
-                summary.failed += 1
-                labels = plan.cases[int(np.ravel_multi_index(task.index, plan.grid.shape))
-                                    if task.index else 0].grid_case.labels
-                summary.failures.append((labels, result["error"]))
+                results = future.result()
+            except Exception as exc:  # noqa: BLE001 - a lost task is failed cases, not a crash
+                done = {t.index for t in batch
+                        if read_case_status(t.store, t.layout, t.index) == ("ok", t.run_id)}
+                unfinished = [t for t in batch if t.index not in done]
+                if isinstance(exc, KilledWorker) and len(unfinished) > 1:
+                    for task in unfinished:
+                        futures.add(submit((task,)))
+                    results = [kept_result(t) for t in batch if t.index in done]
+                else:
+                    results = [kept_result(t) for t in batch if t.index in done]
+                    for task in unfinished:
+                        reason = _lost(task, exc)
+                        record_failure(task, reason)
+                        results.append({"index": task.index, "case_id": task.case_id,
+                                        "status": "failed", "error": reason})
+            for result in results:
+                _tally(plan, summary, result)
+                bar.update(1)
             bar.set_postfix(ok=summary.ok, failed=summary.failed,
                             remaining=len(tasks) - summary.ok - summary.failed, refresh=False)
-            bar.update(1)
     summary.compute_s = time.perf_counter() - start
+
+
+def _tally(plan: StudyPlan, summary: RunSummary, result: dict) -> None:
+    summary.results.append(result)
+    if result["status"] == "ok":
+        summary.ok += 1
+        return
+    summary.failed += 1
+    index = result["index"]
+    labels = plan.cases[int(np.ravel_multi_index(index, plan.grid.shape))
+                        if index else 0].grid_case.labels
+    summary.failures.append((labels, result["error"]))
 
 
 def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
@@ -248,6 +435,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
     start = time.perf_counter()
     if plan.store.exists():
         store_attrs(plan.store)
+    local_numba_cache()
     schema, other_sizes = probe_schema(plan)
     layout = layout_of(plan, schema, other_sizes)
     exists = _check_store(plan, layout)
@@ -269,6 +457,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
                                "failed": 0, "skipped": summary.skipped})
             summary.elapsed_s = time.perf_counter() - start
             return summary
+        case_s = estimate_case_s(plan)
         with dask_client(plan.cluster, len(pending)) as client:
             if exists and fresh:
                 remove_store(plan.store)
@@ -281,7 +470,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
             state = "interrupted"
             try:
                 _execute(client, plan, _tasks(plan, layout, pending, run_id), summary,
-                         progress)
+                         progress, case_s)
                 state = "done"
             finally:
                 _record_run(plan, {**record, "state": state, "finished_at": utc_now(),

@@ -1,4 +1,4 @@
-"""What runs on a dask worker: the numba warm-up and one case, simulated and committed.
+"""What runs on a dask worker: the numba warm-up and batches of cases, simulated and committed.
 
 Tasks and the plugin carry only plain data (config YAML, the store layout); the numba
 kernels are imported and compiled (or loaded from numba's on-disk cache) inside each
@@ -18,6 +18,7 @@ import xarray as xr
 from distributed.diagnostics.plugin import WorkerPlugin
 from omegaconf import OmegaConf
 
+from hipstudy.study.preload import warm
 from hipstudy.study.provenance import utc_now
 from hipstudy.study.store import (
     BOOKKEEPING,
@@ -25,6 +26,7 @@ from hipstudy.study.store import (
     COMMIT_VARIABLE,
     StoreLayout,
     VariableSpec,
+    read_case_status,
     write_case,
 )
 
@@ -47,10 +49,8 @@ class WarmUp(WorkerPlugin):
         self.analyse = analyse
 
     def setup(self, worker: object) -> None:
-        """Simulate the probe case once in this worker process."""
-        from hipstudy.solver import simulate
-
-        simulate(OmegaConf.create(self.probe_yaml), analyse=self.analyse)
+        """Simulate the probe case once in this worker process (numba cache on local disk)."""
+        warm(self.probe_yaml, self.analyse)
 
 
 @dataclass(frozen=True)
@@ -168,3 +168,32 @@ def run_case(task: CaseTask) -> dict:
             "error": str(values["error"]) if "error" in values else "",
             "case_time": case_time, "integration_time": integration,
             "write_time": time.perf_counter() - write_start}
+
+
+def kept_result(task: CaseTask) -> dict:
+    """The summary of a case this run had already committed (``reused``, NaN timings)."""
+    return {"index": task.index, "case_id": task.case_id, "status": "ok", "error": "",
+            "case_time": np.nan, "integration_time": np.nan, "write_time": np.nan,
+            "reused": True}
+
+
+def run_cases(tasks: tuple[CaseTask, ...]) -> list[dict]:
+    """Run a batch of cases in one dask task, each simulated and committed on its own.
+
+    A case this run already committed as ``ok`` is not run again: after a worker loss,
+    dask reruns the whole task, and the cases it finished before dying are kept.
+
+    Returns
+    -------
+    list of dict
+        One :func:`run_case` summary per case; a kept case has ``reused`` set and NaN
+        timings.
+    """
+    results = []
+    for task in tasks:
+        status, run_id = read_case_status(task.store, task.layout, task.index)
+        if status == "ok" and run_id == task.run_id:
+            results.append(kept_result(task))
+        else:
+            results.append(run_case(task))
+    return results

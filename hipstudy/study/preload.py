@@ -1,0 +1,89 @@
+"""Make a dask worker ready for hipstudy cases: numba cache on local disk, kernels warm.
+
+For workers started by hand or by a batch system::
+
+    dask worker tcp://HOST:8786 --nthreads 1 --preload hipstudy.study.preload
+
+``dask_setup`` runs once in each worker process before it takes tasks. Workers the
+driver starts itself (``cluster=local``, ``slurm``, ``pbs``) get the same warm-up from the
+:class:`~hipstudy.study.worker.WarmUp` plugin the driver registers, so the preload is
+optional; with it, a worker is warm before it even joins the scheduler.
+
+Compilation happens in each process from source (or is loaded from numba's cache);
+nothing compiled travels over the network.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import getpass
+import os
+import socket
+import tempfile
+from pathlib import Path
+
+CACHE_ENV = "NUMBA_CACHE_DIR"
+WARM_PROBE = ["solver.duration_s=0.002"]
+"""Overrides of the default case used to warm a worker (the kernels' types, not values,
+decide what is compiled, so one tiny case compiles everything a study calls)."""
+
+
+def local_numba_cache() -> Path:
+    """Point numba's cache at a per-user, per-host folder on local disk, unless set.
+
+    The default cache sits beside the source, which on a cluster is usually a shared file
+    system: hosts with different CPUs would write one index. ``NUMBA_CACHE_DIR`` set by
+    the user wins. Must run before :mod:`hipstudy.solver` is imported in this process to
+    take effect (the cache is bound when a kernel is decorated).
+
+    Returns
+    -------
+    Path
+        The cache folder in use.
+    """
+    if not os.environ.get(CACHE_ENV):
+        os.environ[CACHE_ENV] = str(Path(tempfile.gettempdir()) /
+                                    f"hipstudy-numba-{getpass.getuser()}" /
+                                    socket.gethostname())
+    folder = Path(os.environ[CACHE_ENV])
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        from numba.core import config
+    except ImportError:
+        return folder
+    config.reload_config()
+    return folder
+
+
+def warm(probe_yaml: str | None = None, analyse: bool = True) -> None:
+    """Compile (or load from cache) every kernel by simulating one tiny case.
+
+    Warm-ups of the workers on one host take turns (an exclusive ``flock`` in the cache
+    folder): the first compiles and writes the cache, the others then load it instead of
+    compiling the same kernels in parallel and racing on the cache files.
+
+    Parameters
+    ----------
+    probe_yaml : str, optional
+        Resolved config of the case to simulate; default: the default case, 2 ms long.
+    analyse : bool
+        Also warm the analysis path.
+    """
+    folder = local_numba_cache()
+    from omegaconf import OmegaConf
+
+    from hipstudy.config import compose
+    from hipstudy.solver import simulate
+
+    cfg = OmegaConf.create(probe_yaml) if probe_yaml is not None else compose(WARM_PROBE)
+    with open(folder / ".warm-up.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            simulate(cfg, analyse=analyse)
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def dask_setup(worker: object) -> None:
+    """dask's preload hook: warm this worker before it takes tasks."""
+    warm()

@@ -119,6 +119,8 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
         "units": "m/s^2", "long_name": "RMS acceleration of the squeak peak"})
     ds["dominant_frequency"] = ((), freqs[0], {
         "units": "Hz", "long_name": "strongest squeak peak of the head acceleration"})
+    ds["squeak_amplitude"] = ((), amps[0], {
+        "units": "m/s^2", "long_name": "RMS acceleration of the strongest squeak peak"})
     for axis, spectrum in zip("xy", spectra, strict=False):
         ds[f"dominant_frequency_{axis}"] = ((), spectrum.dominant_frequency_hz, {
             "units": "Hz", "long_name": f"strongest squeak peak of a{axis}"})

@@ -27,9 +27,13 @@ from hipstudy.report.style import CLASS_COLOURS, LINE_STYLES, OKABE_ITO, new_fig
 
 RESULTS = (
     ("dominant_frequency_hz", "dominant squeak frequency [Hz]"),
+    ("squeak_amplitude_m_s2", "squeak amplitude [m/s² RMS]"),
     ("max_penetration_um", "max penetration [µm]"),
 )
 """Results plotted against the swept parameters: (table column, axis label)."""
+
+LOG_RESULTS = ("squeak_amplitude_m_s2",)
+"""Results spanning decades (silent to squeaking), drawn on a logarithmic axis."""
 
 MAX_LINES = len(OKABE_ITO)
 """More groups than this are drawn as thin grey lines with their median instead."""
@@ -114,7 +118,7 @@ def _groups(table: pd.DataFrame, others: Sequence[str]) -> list[tuple[str, pd.Da
 
 @styled
 def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
-    """Dominant squeak frequency and max penetration against a numeric axis.
+    """Dominant squeak frequency, its amplitude and max penetration against a numeric axis.
 
     Parameters
     ----------
@@ -126,10 +130,10 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        Two panels; one line per value combination of the other axes of each study.
+        Three panels; one line per value combination of the other axes of each study.
         Cases that failed or are missing leave gaps.
     """
-    fig = new_figure(11.0, 4.2)
+    fig = new_figure(14.0, 4.2)
     panels = fig.subplots(1, len(RESULTS))
     many = any(len(_groups(s.table, [a for a in s.axes if a != axis])) > MAX_LINES
                for s in studies)
@@ -155,6 +159,8 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
                         marker="o", ms=4, label=f"{prefix}median over the other axes")
         ax.set_xlabel(axis_label(axis))
         ax.set_ylabel(label)
+        if column in LOG_RESULTS:
+            ax.set_yscale("log")
         ax.set_title(f"{label.split(' [')[0].capitalize()} vs {axis}")
         if ax.get_legend_handles_labels()[0]:
             ax.legend()
@@ -163,15 +169,15 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
 
 @styled
 def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
-    """Dominant squeak frequency and max penetration per value of a categorical axis.
+    """Dominant squeak frequency, its amplitude and max penetration per categorical value.
 
     Returns
     -------
     matplotlib.figure.Figure
-        Two panels; every case is a point (studies side by side, offset), the median of
+        Three panels; every case is a point (studies side by side, offset), the median of
         each category a bar.
     """
-    fig = new_figure(11.0, 4.2)
+    fig = new_figure(14.0, 4.2)
     panels = fig.subplots(1, len(RESULTS))
     categories = list(dict.fromkeys(v for s in studies for v in s.table[axis]))
     width = 0.8 / len(studies)
@@ -192,6 +198,8 @@ def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
         ax.set_xticks(range(len(categories)), [format_value(c) for c in categories])
         ax.set_xlabel(axis_label(axis, numeric=False))
         ax.set_ylabel(label)
+        if column in LOG_RESULTS:
+            ax.set_yscale("log")
         ax.set_title(f"{label.split(' [')[0].capitalize()} per {axis}")
         if ax.get_legend_handles_labels()[0]:
             ax.legend()
@@ -311,11 +319,12 @@ def comparison_caption(comparison: Comparison, n_studies: int) -> str:
     """One sentence saying what a comparison plot shows."""
     side = " Studies are told apart by line style." if n_studies > 1 else ""
     if comparison.kind == "lines":
-        return (f"Dominant squeak frequency and maximum penetration against "
+        return (f"Dominant squeak frequency, its RMS amplitude and maximum penetration against "
                 f"{comparison.axes[0]}, one line per value of the other swept parameters; "
                 f"failed or missing cases leave gaps.{side}")
     if comparison.kind == "strips":
-        return (f"Dominant squeak frequency and maximum penetration per {comparison.axes[0]}: "
+        return (f"Dominant squeak frequency, its RMS amplitude and maximum penetration per "
+                f"{comparison.axes[0]}: "
                 f"each case a point, the median a bar.")
     over = " × ".join(comparison.axes)
     return f"Response class of every case over {over} (white: no case stored)."

@@ -34,6 +34,7 @@ DISPLAY_COLUMNS = {
     "response_class": ("response class", None),
     "dominant_frequency_hz": ("dominant squeak [Hz]", "{:.0f}"),
     "peaks": (f"top {N_TABLE_PEAKS} peaks [Hz]", "{:.0f}"),
+    "squeak_amplitude_m_s2": ("squeak amplitude [m/s² RMS]", "{:.3g}"),
     "max_penetration_um": ("max penetration [µm]", "{:.3g}"),
     "peak_normal_force_n": ("peak force [N]", "{:.0f}"),
     "stick_fraction": ("stick fraction [-]", "{:.3f}"),

@@ -41,6 +41,7 @@ N_TABLE_PEAKS = 3
 TABLE_COLUMNS = {
     # column: (variable, scale to the column unit, header shown to a reader)
     "dominant_frequency_hz": ("dominant_frequency", 1.0, "dominant squeak [Hz]"),
+    "squeak_amplitude_m_s2": ("squeak_amplitude", 1.0, "squeak amplitude [m/s² RMS]"),
     "max_penetration_um": ("max_penetration", 1e6, "max penetration [µm]"),
     "peak_normal_force_n": ("peak_normal_force", 1.0, "peak normal force [N]"),
     "stick_fraction": ("stick_fraction", 1.0, "stick fraction [-]"),

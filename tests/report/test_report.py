@@ -120,8 +120,10 @@ def test_results_table_one_row_per_case_with_the_stored_values(
         top = [float(f) for f in cells[5].split(",")]
         stored = case["peak_frequency"].values[: len(top)]
         np.testing.assert_allclose(top, stored, atol=0.5)
-        assert float(cells[6]) == pytest.approx(float(case["max_penetration"]) * 1e6, rel=5e-3)
-        assert float(cells[7]) == pytest.approx(float(case["peak_normal_force"]), abs=0.5)
+        # Amplitude and penetration are shown to 3 significant digits.
+        assert float(cells[6]) == pytest.approx(float(case["squeak_amplitude"]), rel=5e-3)
+        assert float(cells[7]) == pytest.approx(float(case["max_penetration"]) * 1e6, rel=5e-3)
+        assert float(cells[8]) == pytest.approx(float(case["peak_normal_force"]), abs=0.5)
 
 
 def test_summary_csv_matches_the_dataset(grid_report: Path, grid_store: Path) -> None:

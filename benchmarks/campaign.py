@@ -67,7 +67,7 @@ def _scale_grid(n_cases: int) -> list[str]:
     n_radii = math.ceil(math.sqrt(n_cases * 1.6))
     n_clearances = math.ceil(n_cases / n_radii)
     radii = np.linspace(25.0, 14.0, n_radii)
-    clearances = np.linspace(0.03, 0.08, n_clearances)
+    clearances = np.linspace(0.05, 0.10, n_clearances)
     return ["implant.cup_radius_mm=" + ",".join(f"{r:.4g}" for r in radii),
             "implant.clearance_mm=" + ",".join(f"{c:.4g}" for c in clearances)]
 

@@ -51,6 +51,7 @@ from distributed import Client, KilledWorker, LocalCluster, as_completed
 from omegaconf import OmegaConf
 from tqdm import tqdm
 
+from hipstudy.config import build_case
 from hipstudy.errors import ConfigError, StoreError
 from hipstudy.study.lock import StoreLock
 from hipstudy.study.plan import StudyPlan, layout_of, probe_schema
@@ -333,9 +334,9 @@ def estimate_case_s(plan: StudyPlan) -> float:
     start = time.perf_counter()
     simulate(probe, analyse=plan.analyse)
     elapsed = time.perf_counter() - start
-    longest = max(float(OmegaConf.create(c.config_yaml).solver.duration_s)
+    longest = max(build_case(OmegaConf.create(c.config_yaml)).duration_s
                   for c in (plan.cases[0], plan.cases[-1]))
-    return elapsed * max(1.0, longest / float(probe.solver.duration_s))
+    return elapsed * max(1.0, longest / build_case(probe).duration_s)
 
 
 def _lost(task: CaseTask, exc: BaseException) -> str:
@@ -438,7 +439,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
     local_numba_cache()
     schema, other_sizes = probe_schema(plan)
     layout = layout_of(plan, schema, other_sizes)
-    exists = _check_store(plan, layout)
+    exists = plan.store.exists() if fresh else _check_store(plan, layout)
     run_id = uuid.uuid4().hex[:12]
     summary = RunSummary(plan.store, run_id)
     with StoreLock(plan.store):
@@ -465,7 +466,8 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
                 create_store(plan.store, layout, plan.case_ids(),
                              {"study": plan.to_dict(), "provenance": provenance(), "runs": []})
             summary.n_workers = len(client.nthreads())
-            echo(f"dask dashboard: {_dashboard(client)}  ({summary.n_workers} workers)")
+            plural = "" if summary.n_workers == 1 else "s"
+            echo(f"dask dashboard: {_dashboard(client)}  ({summary.n_workers} worker{plural})")
             _record_run(plan, record)
             state = "interrupted"
             try:

@@ -1,0 +1,30 @@
+"""The README's run: a plain ``hipstudy run`` (one full gait cycle), and ``--fresh``."""
+
+from __future__ import annotations
+
+import hipstudy
+from tests.study.conftest import run_cli
+
+
+def test_plain_run_simulates_one_full_gait_cycle(tmp_path):
+    # No duration override: cycles x gait period = 1 s at 50 kHz, the default case.
+    done = run_cli(["run", "--no-progress"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "max penetration" in done.stdout and "dominant frequency" in done.stdout
+    ds = hipstudy.open_study(tmp_path / "results" / "default.zarr")
+    assert ds.sizes["time"] == 50_001
+    assert str(ds["status"].values) == "ok"
+    # Static Hertz at the 3000 N peak: (F/K)^(2/3) = 2.14 µm; dynamics add < 1 %.
+    assert 2.12e-6 < float(ds["max_penetration"]) < 2.16e-6
+
+
+def test_fresh_replaces_a_store_of_another_schema(tmp_path):
+    store = tmp_path / "s.zarr"
+    short = ["solver.duration_s=0.002", "--no-progress", f"study.store={store}"]
+    assert run_cli(["run", "--no-analysis", *short], tmp_path).returncode == 0
+    refused = run_cli(["run", *short], tmp_path)
+    # With analysis the variables differ: refused without --fresh, replaced with it.
+    assert refused.returncode == 2 and "--fresh" in refused.stderr
+    done = run_cli(["run", "--fresh", *short], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "dominant_frequency" in hipstudy.open_study(store)

@@ -35,6 +35,9 @@ RESULTS = (
 LOG_RESULTS = ("squeak_amplitude_m_s2",)
 """Results spanning decades (silent to squeaking), drawn on a logarithmic axis."""
 
+LOG_AXIS_SPAN = 100.0
+"""A positive swept axis spanning more than this ratio is drawn on a logarithmic scale."""
+
 MAX_LINES = len(OKABE_ITO)
 """More groups than this are drawn as thin grey lines with their median instead."""
 
@@ -161,6 +164,9 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
         ax.set_ylabel(label)
         if column in LOG_RESULTS:
             ax.set_yscale("log")
+        values = np.concatenate([s.table[axis].to_numpy(float) for s in studies])
+        if values.min() > 0 and values.max() > LOG_AXIS_SPAN * values.min():
+            ax.set_xscale("log")
         ax.set_title(f"{label.split(' [')[0].capitalize()} vs {axis}")
         if ax.get_legend_handles_labels()[0]:
             ax.legend()

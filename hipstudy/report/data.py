@@ -86,8 +86,7 @@ def open_store(path: str | Path) -> xr.Dataset:
     try:
         import hipstudy
 
-        opener = getattr(hipstudy, "open_study", None)
-        ds = opener(path) if opener is not None else xr.open_zarr(path)
+        ds = hipstudy.open_study(path)
     except StoreError:
         raise
     except Exception as exc:
@@ -95,7 +94,30 @@ def open_store(path: str | Path) -> xr.Dataset:
             f"{str(path)!r} is not a hipstudy store (it cannot be opened as a study: {exc})."
         ) from exc
     check_study(ds, str(path))
-    return ds
+    return numeric_zipped_axes(ds)
+
+
+def numeric_zipped_axes(ds: xr.Dataset) -> xr.Dataset:
+    """Index a zipped axis by its first numeric component, so it plots as a number.
+
+    A zipped axis (e.g. ``friction_level`` over ``friction.dynamic`` and
+    ``friction.static``) is labelled by strings like ``'0.01/0.015'``; its components are
+    numeric coordinates on the same dim (``friction_level_dynamic``, ...). The first
+    numeric, distinct-valued one becomes the dimension, the label stays a coordinate.
+    """
+    swaps = {}
+    for dim in grid_axes(ds):
+        if dim in ds.coords and np.issubdtype(ds[dim].dtype, np.number):
+            continue
+        for name, coord in ds.coords.items():
+            if (name != dim and coord.dims == (dim,) and np.issubdtype(coord.dtype, np.number)
+                    and np.unique(coord.values).size == coord.size):
+                swaps[dim] = str(name)
+                break
+    if not swaps:
+        return ds
+    ds = ds.assign_coords({name: ds[name].load() for name in swaps.values()})
+    return ds.swap_dims(swaps)
 
 
 def check_study(ds: xr.Dataset, name: str) -> None:

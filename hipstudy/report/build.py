@@ -62,6 +62,11 @@ DEFAULT_PANEL_LIMIT = 8
 FIGURES_DIR = "figures"
 AUDIO_DIR = "audio"
 
+REPORT_AUDIO_RATE_HZ = 22050
+"""Audio rate of a report's squeak WAVs [Hz]: its Nyquist frequency (11 kHz) is above the
+10 kHz top of the default squeak band, at half the size of CD-rate files (doubled for a
+band reaching above 11 kHz)."""
+
 
 def _slug(text: str) -> str:
     """A file-name-safe version of a label."""
@@ -114,9 +119,11 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
     geometry = case_geometry(case)
     fig = case_figure(case, geometry, f"{prefix}{label}")
     figure, width_px = save_figure(fig, out_dir / FIGURES_DIR / f"case_{slug}.png")
+    audio_rate = (REPORT_AUDIO_RATE_HZ if geometry.band_hz[1] < REPORT_AUDIO_RATE_HZ / 2
+                  else 2 * REPORT_AUDIO_RATE_HZ)
     audio = write_squeak_wav(np.asarray(case["ay"].values, dtype=float)[:n_valid],
                              sample_rate_hz(case), out_dir / AUDIO_DIR / f"{slug}.wav",
-                             band_hz=geometry.band_hz)
+                             band_hz=geometry.band_hz, audio_rate_hz=audio_rate)
     note = "" if n_valid == finite.size else (
         f"Drawn up to the failure at t = {float(case['time'].values[n_valid - 1]):.4g} s.")
     return CasePanel(label=prefix + label, summary=summary,

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from PIL import Image  # noqa: E402
 
 OKABE_ITO = (
     "#0072B2",  # blue
@@ -48,6 +49,9 @@ CSS_PX_PER_INCH = 96
 
 DPI = 170
 """Resolution of the saved PNG figures [dots per inch]."""
+
+PNG_COLOURS = 256
+"""Palette size of the saved PNGs (see :func:`_quantise`)."""
 
 RC_PARAMS = {
     "axes.prop_cycle": matplotlib.cycler(color=OKABE_ITO),
@@ -110,4 +114,18 @@ def save_figure(fig: Figure, path: Path) -> tuple[Path, int]:
     path.parent.mkdir(parents=True, exist_ok=True)
     with report_style():
         fig.savefig(path, dpi=DPI, facecolor="white")
+    _quantise(path)
     return path, round(float(fig.get_size_inches()[0]) * CSS_PX_PER_INCH)
+
+
+def _quantise(path: Path) -> None:
+    """Rewrite a PNG with a 256-colour palette (3-4x smaller for line plots).
+
+    Figures use a handful of palette colours plus anti-aliasing and one colour map, so a
+    median-cut palette of 256 colours without dithering is visually lossless here and
+    keeps a report with dozens of panels at a few MB.
+    """
+    with Image.open(path) as image:
+        palette = image.convert("RGB").quantize(
+            colors=PNG_COLOURS, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    palette.save(path, optimize=True)

@@ -29,11 +29,17 @@ bench: $(BIN)/.installed
 	$(BIN)/python benchmarks/campaign.py
 
 # The paper's four experiments and the friction map, then their reports (reports/paper/).
+# Per-case panels: all cases where they differ, two or three where the last cycles agree.
 PAPER_STUDIES = implant_size initial_position friction clearance friction_map
 paper: $(BIN)/.installed
 	for study in $(PAPER_STUDIES); do $(BIN)/hipstudy run --study $$study || exit 1; done
-	for study in $(PAPER_STUDIES); do \
+	for study in implant_size friction clearance; do \
 	    $(BIN)/hipstudy report results/$$study.zarr --out reports/paper/$$study || exit 1; done
+	$(BIN)/hipstudy report results/initial_position.zarr --out reports/paper/initial_position \
+	    --cases "initial in ['top', 'centre_low']"
+	$(BIN)/hipstudy report results/friction_map.zarr --out reports/paper/friction_map \
+	    --cases "(friction_level_dynamic in [0.001, 0.01] and clearance_mm == 0.05) or \
+	             (friction_level_dynamic == 0.3 and clearance_mm == 0.02)"
 	$(BIN)/python reports/paper/findings.py > reports/paper/findings_numbers.md
 
 clean:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import os
 import re
 from collections.abc import Sequence
@@ -11,8 +12,10 @@ from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import OverrideType
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError
 
 from hipstudy.config.validate import validate
 from hipstudy.errors import ConfigError
@@ -100,3 +103,54 @@ def compose(overrides: Sequence[str] = (), validated: bool = True) -> DictConfig
     if validated:
         validate(cfg)
     return cfg
+
+
+class Composer:
+    """Compose many override lists fast: Hydra once per distinct set of group choices.
+
+    Hydra's composition (defaults list, config groups) costs ~70 ms; a study of 1000 cases
+    differs mostly in plain values (``implant.cup_radius_mm=20``). Those are applied to a
+    cached composition with :func:`omegaconf.OmegaConf.update` — what Hydra itself does for
+    a value override after composing — and only the other overrides (group choices,
+    ``+``/``~``, packages) go to Hydra. ``Composer()(overrides)`` equals
+    ``compose(overrides)`` (a test checks it).
+    """
+
+    def __init__(self) -> None:
+        self._parser = OverridesParser.create()
+        self._groups = {p.name for p in config_dir().iterdir() if p.is_dir()}
+        self._cache: dict[tuple[str, ...], DictConfig] = {}
+
+    def _is_value(self, text: str) -> tuple[str, object] | None:
+        try:
+            override = self._parser.parse_override(text)
+        except OverrideParseException:
+            return None
+        key = override.key_or_group
+        if (override.type != OverrideType.CHANGE or override.package is not None
+                or override.is_sweep_override() or key in self._groups or key.startswith("hydra")):
+            return None
+        return key, override.value()
+
+    def __call__(self, overrides: Sequence[str] = (), validated: bool = True) -> DictConfig:
+        """The config of ``overrides`` (see :func:`compose`)."""
+        structural, values = [], []
+        for text in overrides:
+            value = self._is_value(text)
+            if value is None:
+                structural.append(text)
+            else:
+                values.append((text, *value))
+        key = tuple(structural)
+        if key not in self._cache:
+            self._cache[key] = compose(structural, validated=False)
+        cfg = copy.deepcopy(self._cache[key])
+        for text, name, value in values:
+            try:
+                OmegaConf.update(cfg, name, value, merge=True)
+            except (ConfigAttributeError, ConfigKeyError):
+                raise ConfigError(f"{text}: unknown config key; see README 'Configuration keys'."
+                                  ) from None
+        if validated:
+            validate(cfg)
+        return cfg

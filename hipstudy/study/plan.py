@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from hipstudy.config import build_case, case_id, compose
+from hipstudy.config import Composer, build_case, case_id, compose
 from hipstudy.errors import ConfigError
 from hipstudy.study.definition import StudyDefinition
 from hipstudy.study.grid import Grid, GridCase, build_grid, split_overrides, zip_coordinates
@@ -125,8 +125,9 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     cases, seen = [], {}
     rates, stores = set(), set()
     cfg = None
+    composer = Composer()
     for grid_case in grid.cases():
-        cfg = compose(grid_case.overrides)
+        cfg = composer(grid_case.overrides)
         cid = case_id(cfg)
         if cid in seen:
             raise ConfigError(f"grid points {seen[cid]} and {grid_case.labels} are the same case "

@@ -21,8 +21,8 @@ STUDIES = {
     "clearance": ["clearance_mm"],
     "friction_map": ["friction_level_dynamic", "clearance_mm"],
 }
-COLUMNS = ["status", "dominant_frequency_hz", "squeak_amplitude_m_s2", "peak_1_hz", "peak_2_hz", "peak_3_hz",
-           "max_penetration_um", "peak_normal_force_n", "stick_fraction",
+COLUMNS = ["status", "dominant_frequency_hz", "squeak_amplitude_m_s2", "peak_1_hz",
+           "peak_2_hz", "peak_3_hz", "max_penetration_um", "peak_normal_force_n", "stick_fraction",
            "response_class", "lyapunov_exponent_per_s", "k_01"]
 
 

@@ -101,9 +101,10 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
     in_contact = ds["in_contact"].values[valid]
     threshold = an.stick_threshold_m_s or cfg.friction.regularization_velocity_m_s
 
+    out: dict[str, tuple] = {}
     stick = np.zeros(ds.sizes["time"], dtype=bool)
     stick[valid] = stick_mask(in_contact, ds["sliding_velocity"].values[valid], threshold)
-    ds["stick"] = ("time", stick, {"long_name": "stick: in contact and |v_t| < threshold",
+    out["stick"] = ("time", stick, {"long_name": "stick: in contact and |v_t| < threshold",
                                    "threshold_m_s": float(threshold)})
 
     enough = times.size >= 64
@@ -113,16 +114,15 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
         for name in ("ax", "ay")
     ] if enough else []
     freqs, amps = merge_peaks(spectra, n_peaks) if spectra else (np.full(n_peaks, np.nan),) * 2
-    ds = ds.assign_coords(peak=("peak", np.arange(n_peaks), {"long_name": "peak rank"}))
-    ds["peak_frequency"] = ("peak", freqs, {"units": "Hz", "long_name": "squeak peak frequency"})
-    ds["peak_amplitude"] = ("peak", amps, {
+    out["peak_frequency"] = ("peak", freqs, {"units": "Hz", "long_name": "squeak peak frequency"})
+    out["peak_amplitude"] = ("peak", amps, {
         "units": "m/s^2", "long_name": "RMS acceleration of the squeak peak"})
-    ds["dominant_frequency"] = ((), freqs[0], {
+    out["dominant_frequency"] = ((), freqs[0], {
         "units": "Hz", "long_name": "strongest squeak peak of the head acceleration"})
-    ds["squeak_amplitude"] = ((), amps[0], {
+    out["squeak_amplitude"] = ((), amps[0], {
         "units": "m/s^2", "long_name": "RMS acceleration of the strongest squeak peak"})
     for axis, spectrum in zip("xy", spectra, strict=False):
-        ds[f"dominant_frequency_{axis}"] = ((), spectrum.dominant_frequency_hz, {
+        out[f"dominant_frequency_{axis}"] = ((), spectrum.dominant_frequency_hz, {
             "units": "Hz", "long_name": f"strongest squeak peak of a{axis}"})
 
     stats = contact_statistics(times, penetration, ds["normal_force"].values[valid], in_contact)
@@ -137,17 +137,18 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
         "slip_fraction": (slip_fraction, "1", "slip fraction of contact time"),
     }
     for name, (value, units, description) in scalars.items():
-        ds[name] = ((), value, {"units": units, "long_name": description})
+        out[name] = ((), value, {"units": units, "long_name": description})
 
     period = float(ds.attrs["gait_period_s"])
     result = classify_series(ds["ax"].values[valid], 1.0 / rate_hz, forcing_period=period,
                              lyapunov_exponent=lyapunov_exponent) if enough else None
-    ds["response_class"] = ((), result.label if result else "unresolved",
+    out["response_class"] = ((), result.label if result else "unresolved",
                             {"long_name": "periodic / quasi-periodic / chaotic / unresolved"})
-    ds["classification_reason"] = ((), result.reason if result else "too few samples")
-    ds["lyapunov_exponent"] = ((), lyapunov_exponent, {
+    out["classification_reason"] = ((), result.reason if result else "too few samples")
+    out["lyapunov_exponent"] = ((), lyapunov_exponent, {
         "units": "1/s", "long_name": "largest Lyapunov exponent (two-trajectory, finite time)",
         "intervals": int(lyapunov_intervals)})
-    ds["k_01"] = ((), result.k_01 if result else np.nan, {
+    out["k_01"] = ((), result.k_01 if result else np.nan, {
         "units": "1", "long_name": "Gottwald-Melbourne 0-1 test K of the tangential acceleration"})
-    return ds
+    ds = ds.assign_coords(peak=("peak", np.arange(n_peaks), {"long_name": "peak rank"}))
+    return ds.assign(out)  # one merge: assigning variables one by one costs ~1.5 ms each

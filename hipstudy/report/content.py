@@ -98,6 +98,42 @@ def display_rows(table: pd.DataFrame, axes: list[str]) -> tuple[list[str], list[
     return header, rows
 
 
+MATCHED_COLUMNS = {
+    # column of the results table: (header, number format or None for text)
+    "response_class": ("class", None),
+    "dominant_frequency_hz": ("dominant squeak [Hz]", "{:.0f}"),
+    "squeak_amplitude_m_s2": ("squeak amplitude [m/s² RMS]", "{:.3g}"),
+    "max_penetration_um": ("max penetration [µm]", "{:.3g}"),
+}
+"""Results shown side by side for cases matched across compared studies."""
+
+
+def matched_rows(matched: pd.DataFrame, axes: list[str],
+                 names: tuple[str, str]) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of two studies' matched cases side by side.
+
+    Parameters
+    ----------
+    matched : pandas.DataFrame
+        From :func:`hipstudy.report.compare.matched_cases` (result columns suffixed
+        ``" [name]"``).
+    axes : list of str
+        The shared axes the cases were matched on (leading columns).
+    names : tuple of str
+        Baseline and compared study names.
+    """
+    header = list(axes) + [f"{n}: {h}" for h, _ in MATCHED_COLUMNS.values() for n in names]
+    rows = []
+    for _, row in matched.iterrows():
+        cells = [format_value(row[a]) for a in axes]
+        for column, (_, fmt) in MATCHED_COLUMNS.items():
+            for name in names:
+                value = row[f"{column} [{name}]"]
+                cells.append(str(value) if fmt is None else format_number(value, fmt))
+        rows.append(cells)
+    return header, rows
+
+
 def _attr_text(value: object) -> str:
     if isinstance(value, dict):
         text = ", ".join(f"{k} {v}" for k, v in value.items())

@@ -7,7 +7,13 @@ from pathlib import Path
 
 import pandas as pd
 
-from hipstudy.report.content import MODEL_SUMMARY, ReportContent, StudySection, display_rows
+from hipstudy.report.content import (
+    MODEL_SUMMARY,
+    ReportContent,
+    StudySection,
+    display_rows,
+    matched_rows,
+)
 
 CSS = """
 body { font-family: -apple-system, "Segoe UI", Roboto, Helvetica, Arial, sans-serif;
@@ -164,8 +170,10 @@ def write_html(content: ReportContent, path: Path) -> Path:
                        + "".join(f"<li>{escape(s)}</li>" for s in sentences) + "</ul>")
             matched = content.matched_tables[name]
             out.append(f"<p>{len(matched)} cases matched on "
-                       f"{escape(', '.join(content.shared_axes))}; both rows are in the "
-                       "results tables above and in summary.csv.</p>")
+                       f"{escape(', '.join(content.shared_axes))}, side by side:</p>")
+            header, rows = matched_rows(matched, content.shared_axes, (base, name))
+            numeric = {k for k, h in enumerate(header) if h.endswith(NUMERIC_HEADERS)}
+            out.append(f'<div class="scroll">{_table(header, rows, numeric, "matched")}</div>')
 
     out.append('<h2 id="cases">Cases</h2>')
     out.append(f'<p class="note">{escape(content.panel_selection)} '

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hipstudy.report.content import MODEL_SUMMARY, ReportContent, display_rows
+from hipstudy.report.content import MODEL_SUMMARY, ReportContent, display_rows, matched_rows
 
 
 def _cell(text: str) -> str:
@@ -48,6 +48,8 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
         for name, sentences in content.differences.items():
             lines += [f"### {name} against {content.studies[0].name}", ""]
             lines += [f"- {s}" for s in sentences] + [""]
+            lines += _table(*matched_rows(content.matched_tables[name], content.shared_axes,
+                                          (content.studies[0].name, name)))
     lines += ["## Cases", "", content.panel_selection, "", *content.notes, ""]
     for panel in content.panels:
         lines += [f"### {panel.label}", "", panel.summary, ""]

@@ -208,6 +208,9 @@ def test_compare_matches_on_shared_axes_and_calls_out_differences(
     assert summary["study"].value_counts().to_dict() == {"grid": 4, "low": 2}
     page = parse(index)
     assert len(page.rows) == 6
+    # Cases present in both studies are listed once more, side by side, in one matched table.
+    assert text.count('<table class="matched">') == 1
+    assert "low: dominant squeak [Hz]" in (tmp_path / "report.md").read_text(encoding="utf-8")
     for link in page.links:
         assert (tmp_path / link).is_file() and (tmp_path / link).stat().st_size > 0
 

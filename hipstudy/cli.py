@@ -62,18 +62,20 @@ def _format_single(ds: object) -> list[str]:
         freqs = np.asarray(ds.peak_frequency.values, dtype=float)
         amps = np.asarray(ds.peak_amplitude.values, dtype=float) if has("peak_amplitude") \
             else np.full(freqs.shape, np.nan)
-        shown = [f"{f:.5g} Hz ({a:.3g})" if np.isfinite(a) else f"{f:.5g} Hz"
+        shown = [f"{f:.5g} Hz ({a:.3g} m/s² RMS)" if np.isfinite(a) else f"{f:.5g} Hz"
                  for f, a in zip(freqs, amps, strict=True) if np.isfinite(f)]
         rows.append(("squeak peaks", ", ".join(shown) or "none"))
     if has("stick_fraction") and has("slip_fraction"):
         rows.append(("stick / slip", f"{value('stick_fraction'):.3f} / "
-                                     f"{value('slip_fraction'):.3f} of the time"))
+                                     f"{value('slip_fraction'):.3f} of the contact time"))
     if has("response_class"):
         evidence = [f"{sym} = {value(name):.4g}{unit}"
                     for sym, name, unit in (("λ", "lyapunov_exponent", " 1/s"), ("K", "k_01", ""))
                     if has(name) and np.isfinite(value(name))]
         text = str(ds.response_class.values.item())
         rows.append(("response", text + (f" ({', '.join(evidence)})" if evidence else "")))
+        if has("classification_reason"):
+            rows.append(("evidence", str(ds.classification_reason.values.item())))
     if has("accepted_steps"):
         rows.append(("steps", f"{value('accepted_steps'):.0f} accepted, "
                               f"{value('rejected_steps'):.0f} rejected"))

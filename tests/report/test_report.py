@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -235,18 +234,17 @@ def test_bad_inputs_raise_store_errors(grid_store: Path, unrelated_study: xr.Dat
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.slow
-def test_a_100_case_report_takes_well_under_a_minute(grid_store: Path, tmp_path: Path) -> None:
+def test_a_100_case_report_lists_every_case_and_limits_the_panels(
+        grid_store: Path, tmp_path: Path) -> None:
+    # Tables and comparison plots cover all 100 cases; per-case panels stop at 8 (their
+    # time is what a large report costs: benchmarks/report.py measures it).
     small = hipstudy.open_study(grid_store).load()
     big = small.isel(cup_radius_mm=np.arange(25) % 2, friction=np.arange(4) % 2)
     big = big.assign_coords(cup_radius_mm=np.linspace(14.0, 26.0, 25),
                             friction=["dry", "low", "coulomb", "none"])
-    start = time.perf_counter()
     index = build_from_datasets([big], ["big"], ["big"], tmp_path)
-    elapsed = time.perf_counter() - start
     assert len(parse(index).rows) == 100
     assert len(list((tmp_path / "figures").glob("case_*.png"))) == 8
-    assert elapsed < 30.0, elapsed
 
 
 def test_cli_report_writes_the_page_and_refuses_a_non_store(grid_store: Path,

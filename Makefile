@@ -26,7 +26,9 @@ lint: $(BIN)/.installed
 
 bench: $(BIN)/.installed
 	$(BIN)/python benchmarks/kernel.py
+	$(BIN)/python benchmarks/analysis.py
 	$(BIN)/python benchmarks/campaign.py
+	$(BIN)/python benchmarks/report.py
 
 # The paper's four experiments and the friction map, then their reports (reports/paper/).
 # Per-case panels: all cases where they differ, two or three where the last cycles agree.

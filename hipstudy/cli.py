@@ -48,9 +48,11 @@ def _format_single(ds: object) -> list[str]:
     def value(name: str) -> float:
         return float(ds[name].values)
 
-    lines = [f"case {ds.case_id.values.item()}  status {ds.status.values.item()}"]
-    if ds.status.values.item() != "ok":
-        lines.append(f"error: {ds.error.values.item()}")
+    status = ds.status.values.item()
+    lines = [f"case {ds.case_id.values.item()}  status {status}"]
+    if status != "ok":
+        # A failed case's results are not results: show why, not NaN fields.
+        return lines + [f"error: {ds.error.values.item() or 'no error recorded'}"]
     rows = []
     if has("max_penetration"):
         rows.append(("max penetration", f"{value('max_penetration') * 1e6:.4g} µm"))
@@ -135,7 +137,13 @@ def cmd_status(args: argparse.Namespace) -> int:
 def cmd_query(args: argparse.Namespace) -> int:
     """``hipstudy query``: one row per selected case, as a table, CSV or JSON."""
     from hipstudy.study import open_study
-    from hipstudy.study.query import grid_dims, select_cases, table_variables, to_json
+    from hipstudy.study.query import (
+        column_units,
+        grid_dims,
+        select_cases,
+        table_variables,
+        to_json,
+    )
 
     ds = open_study(args.store)
     frame = select_cases(ds, args.where)
@@ -144,17 +152,21 @@ def cmd_query(args: argparse.Namespace) -> int:
         [v for v in DEFAULT_QUERY_VARS if v in known]
     unknown = [v for v in wanted if v not in frame.columns]
     if unknown:
-        raise StoreError(f"--vars {unknown[0]}: not a per-case variable of this store; "
-                         f"choose from {', '.join(known)}.")
-    coords = [c for c in frame.columns if c not in known]
-    frame = frame[coords + [v for v in wanted if v not in coords]]
+        raise StoreError(f"--vars {unknown[0]}: not a per-case variable or config column of "
+                         f"this store; choose from {', '.join(frame.columns)}.")
+    dims = [c for c in frame.columns if c in grid_dims(ds) or
+            (c in ds.coords and c not in known)]
+    frame = frame[dims + [v for v in wanted if v not in dims]]
     if args.format == "csv":
         print(frame.to_csv(index=False), end="")
     elif args.format == "json":
         print(to_json(frame))
+    elif not len(frame):
+        print(f"no case matches (grid dims: {', '.join(grid_dims(ds)) or 'none'}).")
     else:
-        print(frame.to_string(index=False, float_format=lambda v: f"{v:.6g}") if len(frame) else
-              f"no case matches (grid dims: {', '.join(grid_dims(ds)) or 'none'}).")
+        units = column_units(ds, list(frame.columns))
+        shown = frame.rename(columns={c: f"{c} [{u}]" for c, u in units.items() if u})
+        print(shown.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
     return 0
 
 

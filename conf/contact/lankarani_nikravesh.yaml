@@ -1,4 +1,5 @@
 # Lankarani & Nikravesh (1990) hysteresis-damped Hertz contact.
+name: lankarani_nikravesh  # the option's name: a queryable column of every case
 restitution: 0.9
 # Floor on the impact velocity (penetration rate at contact onset) used in the damping term,
 # so near-continuous contact does not divide by a vanishing onset speed.

@@ -1,4 +1,5 @@
 # Dry CoC friction case of the paper: mu_s / mu_d = 0.15 / 0.10, Stribeck law.
+name: dry  # the option's name: a queryable column of every case
 law: stribeck
 static: 0.15
 dynamic: 0.10

@@ -1,4 +1,5 @@
 # Frictionless contact.
+name: none  # the option's name: a queryable column of every case
 law: none
 static: 0.0
 dynamic: 0.0

@@ -1,5 +1,6 @@
 # Initial head-centre position relative to the cup centre, at rest.
 # relative: true means x_mm and y_mm are fractions of the radial clearance.
+name: side  # the option's name: a queryable column of every case
 x_mm: 0.0489
 y_mm: 0.01
 vx_m_s: 0.0

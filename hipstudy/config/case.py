@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from omegaconf import DictConfig, OmegaConf
@@ -57,6 +58,8 @@ class Case:
         Wall-clock guard [s].
     case_id : str
         Hash of the canonical physics config.
+    record_cycles : int or None
+        Gait cycles at the end of the run whose time series the result keeps (None: all).
     """
 
     cup_radius_m: float
@@ -85,6 +88,22 @@ class Case:
     max_steps: int
     wall_time_limit_s: float
     case_id: str
+    record_cycles: int | None = None
+
+    @property
+    def n_samples(self) -> int:
+        """Rows of the uniform output grid t = 0, dt, ..., <= duration (dt = 1/rate)."""
+        return int(math.floor(self.duration_s * self.sample_rate_hz + 1e-9)) + 1
+
+    @property
+    def recorded_rows(self) -> slice:
+        """The output rows the result keeps: the last ``record_cycles`` periods (inclusive
+        of both ends), or every row."""
+        if self.record_cycles is None:
+            return slice(0, self.n_samples)
+        kept = int(math.floor(self.record_cycles * self.gait.period_s * self.sample_rate_hz
+                              + 1e-9))
+        return slice(max(0, self.n_samples - 1 - kept), self.n_samples)
 
 
 def build_gait(gait: DictConfig) -> GaitProfile:
@@ -138,6 +157,7 @@ def build_case(cfg: DictConfig) -> Case:
         max_steps=int(sol.max_steps),
         wall_time_limit_s=float(sol.wall_time_limit_s),
         case_id=case_id(cfg),
+        record_cycles=None if sol.record_cycles is None else int(sol.record_cycles),
     )
 
 

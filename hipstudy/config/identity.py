@@ -4,13 +4,28 @@ from __future__ import annotations
 
 import hashlib
 import json
+from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
 NON_PHYSICS_KEYS = ("study", "cluster", "hydra")
 """Top-level keys that do not change a case's result (paths, execution)."""
-NON_PHYSICS_SUBKEYS = (("solver", "wall_time_limit_s"),)
-"""Guards that decide whether a case finishes, not what it computes."""
+NON_PHYSICS_SUBKEYS = (("solver", "wall_time_limit_s"), ("friction", "name"),
+                       ("initial", "name"), ("material", "name"), ("contact", "name"))
+"""Guards that decide whether a case finishes, not what it computes, and the names of
+config-group options (a label for queries: ``friction=low`` and the same values typed out
+are one case)."""
+INPUT_FILE_KEYS = (("gait", "path"),)
+"""Keys naming input files: their contents (SHA-256 of the bytes) are part of the identity,
+so an edited file is a new case even when its path is the same."""
+
+
+def file_digest(path: str | Path) -> str:
+    """SHA-256 (hex) of a file's bytes; '' if it cannot be read (validation reports that)."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return ""
 
 
 def _normalise(value: object) -> object:
@@ -26,12 +41,17 @@ def _normalise(value: object) -> object:
 
 
 def canonical_physics(cfg: DictConfig) -> dict:
-    """The resolved config without execution keys, every number as a float (25 == 25.0)."""
+    """The resolved config without execution keys, every number as a float (25 == 25.0),
+    plus the SHA-256 of every input file's contents (see :data:`INPUT_FILE_KEYS`)."""
     data = OmegaConf.to_container(cfg, resolve=True)
     for key in NON_PHYSICS_KEYS:
         data.pop(key, None)
     for group, key in NON_PHYSICS_SUBKEYS:
         data.get(group, {}).pop(key, None)
+    for group, key in INPUT_FILE_KEYS:
+        section = data.get(group)
+        if isinstance(section, dict) and isinstance(section.get(key), str):
+            section[f"{key}_sha256"] = file_digest(section[key])
     return _normalise(data)
 
 

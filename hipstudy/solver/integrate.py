@@ -215,7 +215,7 @@ def integrate(case: Case, tableau: Tableau = RKF45,
     renormalising the twin's separation every ``interval_s``; this costs about one more
     simulation without output.
     """
-    n_samples = int(np.floor(case.duration_s * case.sample_rate_hz + 1e-9)) + 1
+    n_samples = case.n_samples
     stepper = Stepper(case, n_samples, tableau)
     deadline = time.perf_counter() + case.wall_time_limit_s
     exponent, intervals = np.nan, 0

@@ -114,8 +114,7 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     ds.attrs["config_yaml"] = resolved_yaml(cfg)
     if analyse:
         ds = analyse_case(ds, cfg, run.lyapunov_exponent_per_s, run.lyapunov_intervals)
-    if cfg.solver.record_cycles is not None:
-        kept_s = cfg.solver.record_cycles * case.gait.period_s
-        ds = ds.isel(time=ds["time"].values >= ds["time"].values[-1] - kept_s - 1e-12)
+    if case.record_cycles is not None:
+        ds = ds.isel(time=case.recorded_rows)
     return ds
 

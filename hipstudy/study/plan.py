@@ -6,7 +6,10 @@ value anywhere in the grid is reported up front (one sentence, nothing written).
 
 from __future__ import annotations
 
-import math
+import hashlib
+import json
+import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,16 +25,29 @@ from hipstudy.study.store import StoreLayout, VariableSpec, schema_of
 
 PROBE_DURATION_S = 0.002
 """Simulated time of the probe case that tells the store which variables a case has [s]."""
+DURATION_ENV = "HIPSTUDY_DURATION_S"
+"""Environment variable that sets every planned case's ``solver.duration_s`` [s] (quick
+smoke runs of the README and the docs); it becomes part of each case's config and id."""
+EXECUTION_KEYS = ("study.", "cluster.", "hydra.", "solver.wall_time_limit_s")
+"""Override keys that choose where and how cases run: they do not name a store."""
+MAX_SLUG_CHARS = 80
+"""Longest readable part of an ad-hoc store name (the hash keeps longer ones distinct)."""
+UNSAFE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._=,+-]")
+STUDY_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9._=,+-]*$")
 
 
 @dataclass(frozen=True)
 class PlannedCase:
-    """One case of a plan: grid position, labels, overrides, resolved config and id."""
+    """One case of a plan: grid position, labels, overrides, resolved config and id.
+
+    ``time_rows`` are the rows (first, stop) of the output grid t = row / rate whose
+    samples the case keeps (``solver.record_cycles``).
+    """
 
     grid_case: GridCase
     config_yaml: str
     case_id: str
-    n_time: int
+    time_rows: tuple[int, int]
 
 
 @dataclass(frozen=True)
@@ -80,11 +96,49 @@ class StudyPlan:
                 "axes": [a.to_dict() for a in self.grid.axes], "analyse": self.analyse}
 
 
-def _n_samples(cfg: DictConfig) -> tuple[int, float]:
-    """Samples on the uniform output grid (the solver's rule: t = 0, dt, ..., ≤ duration)."""
+def _time_rows(cfg: DictConfig) -> tuple[tuple[int, int], float]:
+    """The kept rows of the uniform output grid and its rate [Hz]."""
     case = build_case(cfg)
-    n = int(math.floor(case.duration_s * case.sample_rate_hz + 1e-9)) + 1
-    return n, case.sample_rate_hz
+    rows = case.recorded_rows
+    return (rows.start, rows.stop), case.sample_rate_hz
+
+
+def _key(override: str) -> str:
+    return override.split("=", 1)[0].lstrip("+~")
+
+
+def physics_overrides(overrides: Sequence[str]) -> list[str]:
+    """The overrides that change what a case computes (not where or how it runs)."""
+    return [o for o in overrides if not any(_key(o) == k or _key(o).startswith(k)
+                                            for k in EXECUTION_KEYS)]
+
+
+def grid_digest(grid: Grid, case_ids: Sequence[str]) -> str:
+    """8 hex digits identifying a grid: its dims, labels and every planned case id."""
+    text = json.dumps({"axes": [[a.name, list(map(str, a.labels))] for a in grid.axes],
+                       "cases": list(case_ids)}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
+def ad_hoc_name(study: str, overrides: Sequence[str], digest: str) -> str:
+    """Store name of a run with command-line overrides, e.g. ``default__friction=low__1a2b3c4d``.
+
+    The readable part lists the overrides by their last key component; the digest of the
+    planned cases (see :func:`grid_digest`) tells apart runs whose overrides read alike
+    or whose input files changed, so a run never resumes another config's store.
+    """
+    parts = []
+    for override in overrides:
+        key, _, value = override.partition("=")
+        parts.append(f"{key.lstrip('+~').split('.')[-1]}={value}")
+    slug = UNSAFE_NAME_CHARS.sub("-", "__".join(parts))[:MAX_SLUG_CHARS]
+    return f"{study}__{slug}__{digest}"
+
+
+def _check_study_name(name: str) -> None:
+    if not STUDY_NAME.match(name) or ".." in name:
+        raise ConfigError(f"study.name={name}: must be a file name of letters, digits and "
+                          "._=,+- (not empty, no '/' or '..'), e.g. study.name=my_campaign.")
 
 
 def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (),
@@ -120,7 +174,9 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
         raise ConfigError(f"{key}={','.join(cli_axes[0][1])}: a sweep needs -m "
                           "(hipstudy run -m ...); a list value is written [a,b].")
     study_name = [f"study.name={definition.name}"]
-    grid = build_grid(study_name + file_fixed + cli_fixed, file_axes + cli_axes,
+    duration = os.environ.get(DURATION_ENV)
+    env_fixed = [f"solver.duration_s={duration}"] if duration else []
+    grid = build_grid(study_name + file_fixed + cli_fixed + env_fixed, file_axes + cli_axes,
                       {**definition.zips, **(zips or {})})
     cases, seen = [], {}
     rates, stores = set(), set()
@@ -133,16 +189,23 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
             raise ConfigError(f"grid points {seen[cid]} and {grid_case.labels} are the same case "
                               f"({cid}); remove the duplicate value.")
         seen[cid] = grid_case.labels
-        n_time, rate = _n_samples(cfg)
+        rows, rate = _time_rows(cfg)
         rates.add(rate)
         stores.add(str(cfg.study.store))
-        cases.append(PlannedCase(grid_case, OmegaConf.to_yaml(cfg, resolve=True), cid, n_time))
+        cases.append(PlannedCase(grid_case, OmegaConf.to_yaml(cfg, resolve=True), cid, rows))
     if len(rates) > 1:
         raise ConfigError(f"solver.sample_rate_hz={sorted(rates)}: every case of a study shares "
                           "one time axis; give a single sample rate.")
     if cfg.cluster.name == "address" and OmegaConf.is_missing(cfg.cluster, "address"):
         raise ConfigError("cluster.address=???: cluster=address needs the scheduler, e.g. "
                           "cluster.address=tcp://HOST:8786.")
+    _check_study_name(str(cfg.study.name))
+    named = physics_overrides(command_overrides)
+    if named and not any(_key(o) in ("study.name", "study.store") for o in command_overrides):
+        # Each distinct ad-hoc run gets its own store (resumed by the same command).
+        name = ad_hoc_name(definition.name, named, grid_digest(grid, [c.case_id for c in cases]))
+        OmegaConf.update(cfg, "study.name", name)
+        stores = {str(cfg.study.store)}
     probe = compose(list(grid.cases()[0].overrides) + [f"solver.duration_s={PROBE_DURATION_S}"])
     return StudyPlan(definition, tuple(command_overrides), grid, cases, Path(stores.pop()),
                      OmegaConf.to_container(cfg.cluster, resolve=True), analyse,
@@ -153,18 +216,20 @@ def layout_of(plan: StudyPlan, schema: dict[str, VariableSpec],
               other_sizes: dict[str, int]) -> StoreLayout:
     """The store layout of ``plan`` given the per-case schema and dim sizes of a probe case.
 
-    ``time`` spans the longest case and ``peak`` the largest ``analysis.n_peaks``; other
-    per-case dims keep the probe's size.
+    ``time`` spans every case's kept window (from the earliest kept sample to the latest,
+    at their true times), ``peak`` the largest ``analysis.n_peaks``; other per-case dims
+    keep the probe's size.
     """
     grid_coords = {axis.name: list(axis.labels) for axis in plan.grid.axes}
     extra = {name: (axis.name, list(values)) for axis in plan.grid.axes
              for name, values in zip_coordinates(axis).items()}
-    sizes = {**other_sizes, "time": max(c.n_time for c in plan.cases)}
+    first = min(c.time_rows[0] for c in plan.cases)
+    sizes = {**other_sizes, "time": max(c.time_rows[1] for c in plan.cases) - first}
     if any("peak" in spec.dims for spec in schema.values()):
         sizes["peak"] = max(int(OmegaConf.create(c.config_yaml).analysis.n_peaks)
                             for c in plan.cases)
     rate = OmegaConf.create(plan.probe_yaml).solver.sample_rate_hz
-    return StoreLayout(grid_coords, extra, sizes, float(rate), schema)
+    return StoreLayout(grid_coords, extra, sizes, float(rate), schema, time_start_row=first)
 
 
 def probe_schema(plan: StudyPlan) -> tuple[dict[str, VariableSpec], dict[str, int]]:

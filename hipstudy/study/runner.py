@@ -130,7 +130,8 @@ def _describe_conflict(stored: dict, layout: StoreLayout, plan: StudyPlan,
     for dim, values in new["grid"].items():
         if old["grid"][dim] != values:
             return f"it holds {dim}={old['grid'][dim]}, this run {dim}={values}"
-    if old["sizes"] != new["sizes"] or old["sample_rate_hz"] != new["sample_rate_hz"]:
+    if old["sizes"] != new["sizes"] or old["sample_rate_hz"] != new["sample_rate_hz"] or \
+            old.get("time_start_row", 0) != new["time_start_row"]:
         return (f"its per-case extents are {old['sizes']} at {old['sample_rate_hz']:g} Hz, "
                 f"this run's {new['sizes']} at {new['sample_rate_hz']:g} Hz")
     if old["variables"] != new["variables"]:
@@ -139,12 +140,16 @@ def _describe_conflict(stored: dict, layout: StoreLayout, plan: StudyPlan,
         return (f"it was written with another result schema (variables differ: "
                 f"{', '.join(changed[:5])})")
     planned = plan.case_ids()
-    differs = np.argwhere(np.asarray(stored_ids != planned).reshape(planned.shape))
-    if differs.size:
-        where = plan.cases[int(np.ravel_multi_index(tuple(differs[0]), planned.shape))] \
-            if planned.ndim else plan.cases[0]
+    # Compare element by element as booleans: np.argwhere finds nothing on a 0-d array,
+    # which once let a one-case store of another config pass as this run's.
+    differs = np.asarray(np.asarray(stored_ids, dtype=object) != planned,
+                         dtype=bool).reshape(planned.shape)
+    if differs.any():
+        first = int(np.argmax(differs.reshape(-1)))
+        where = plan.cases[first]
+        stored = np.asarray(stored_ids, dtype=object).reshape(-1)[first]
         return (f"the case at {where.grid_case.labels or 'its single point'} has another "
-                "config (the fixed overrides changed)")
+                f"config (this run's case is {where.case_id}, the store's {stored})")
     return None
 
 

@@ -3,8 +3,10 @@
 Layout
 ------
 - Dimensions: one per grid axis (``cup_radius_mm``, ``friction``, a zipped ``position``...),
-  with its coordinate values, then ``time`` [s] (uniform, shared by every case; shorter
-  cases are NaN-padded) and ``peak`` (squeak peaks, NaN-padded) for per-case arrays.
+  with its coordinate values, then ``time`` [s] (uniform, shared by every case, at the
+  kept samples' true times: with ``solver.record_cycles`` it starts at the kept window;
+  a case's samples sit at their own times, NaN elsewhere) and ``peak`` (squeak peaks,
+  NaN-padded) for per-case arrays.
 - Every variable of :func:`hipstudy.simulate`'s per-case Dataset, with the grid dims in
   front; its ``units``/``long_name`` attrs are kept. Numeric per-case attrs of that
   Dataset (head mass, stiffness, ...) become per-case float64 variables.
@@ -177,6 +179,10 @@ class StoreLayout:
         Output rate of the time series [Hz].
     schema : dict of str to VariableSpec
         Stored variables.
+    time_start_row : int
+        Row of the first stored sample on the output grid t = row / rate: the store's
+        ``time`` starts at ``time_start_row / sample_rate_hz`` [s] (the kept window of
+        ``solver.record_cycles`` at its true times).
     """
 
     grid_coords: dict
@@ -184,6 +190,7 @@ class StoreLayout:
     sizes: dict
     sample_rate_hz: float
     schema: dict
+    time_start_row: int = 0
 
     @property
     def grid_dims(self) -> tuple[str, ...]:
@@ -199,6 +206,7 @@ class StoreLayout:
         """What must match for a run to resume an existing store."""
         return {"grid": {k: [_plain(x) for x in v] for k, v in self.grid_coords.items()},
                 "sizes": dict(self.sizes), "sample_rate_hz": self.sample_rate_hz,
+                "time_start_row": self.time_start_row,
                 "variables": {k: [list(s.dims), s.kind] for k, s in self.schema.items()}}
 
 
@@ -211,7 +219,8 @@ def _coords(layout: StoreLayout) -> dict:
         numeric = all(isinstance(v, int | float) for v in values)
         coords[name] = (dim, np.asarray(values, dtype=float if numeric else object))
     if "time" in layout.sizes:
-        coords["time"] = ("time", np.arange(layout.sizes["time"]) / layout.sample_rate_hz,
+        rows = layout.time_start_row + np.arange(layout.sizes["time"])
+        coords["time"] = ("time", rows / layout.sample_rate_hz,
                           {"units": "s", "long_name": "time"})
     if "peak" in layout.sizes:
         coords["peak"] = ("peak", np.arange(layout.sizes["peak"]),

@@ -67,16 +67,19 @@ class CaseTask:
     analyse: bool
 
 
-def _padded(values: np.ndarray, spec: VariableSpec, layout: StoreLayout) -> np.ndarray:
+def _padded(values: np.ndarray, spec: VariableSpec, layout: StoreLayout,
+            time_offset: int = 0) -> np.ndarray:
+    """``values`` on the store's extents: ``time`` from row ``time_offset``, NaN elsewhere."""
     shape = tuple(layout.sizes[d] for d in spec.dims)
-    if values.shape == shape:
+    starts = [time_offset if dim == "time" else 0 for dim in spec.dims]
+    if values.shape == shape and not any(starts):
         return values
-    for dim, have, want in zip(spec.dims, values.shape, shape, strict=True):
-        if have > want or dim not in ("time", "peak"):
-            raise ValueError(f"{dim} has {have} entries, the store holds {want}")
+    for dim, have, want, start in zip(spec.dims, values.shape, shape, starts, strict=True):
+        if start < 0 or start + have > want or dim not in ("time", "peak"):
+            raise ValueError(f"{dim} has {have} entries from {start}, the store holds {want}")
     out = np.full(shape, "" if spec.kind == "str" else np.nan,
                   dtype=object if spec.kind == "str" else np.float64)
-    out[tuple(slice(0, n) for n in values.shape)] = values
+    out[tuple(slice(a, a + n) for a, n in zip(starts, values.shape, strict=True))] = values
     return out
 
 
@@ -95,6 +98,10 @@ def conform(ds: xr.Dataset, layout: StoreLayout) -> dict[str, np.ndarray]:
         A variable's dims differ from the store's, or it is longer than the store holds.
     """
     out = {}
+    time_offset = 0
+    if "time" in ds.coords and ds.sizes["time"]:
+        first_row = int(round(float(ds["time"].values[0]) * layout.sample_rate_hz))
+        time_offset = first_row - layout.time_start_row
     for name, spec in layout.schema.items():
         if (name in BOOKKEEPING and name != COMMIT_VARIABLE) or name == CASE_WALL_TIME:
             continue
@@ -102,7 +109,7 @@ def conform(ds: xr.Dataset, layout: StoreLayout) -> dict[str, np.ndarray]:
             var = ds[name]
             if tuple(var.dims) != spec.dims:
                 raise ValueError(f"{name} has dims {var.dims}, the store holds {spec.dims}")
-            out[name] = _padded(np.asarray(var.values), spec, layout)
+            out[name] = _padded(np.asarray(var.values), spec, layout, time_offset)
         elif name in ds.attrs:
             out[name] = np.asarray(ds.attrs[name])
         else:

@@ -1,0 +1,98 @@
+"""No command answers for another config (issue #10): stores, identity, kept cycles."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hipstudy
+from hipstudy.config import case_id, compose
+from hipstudy.study.plan import ad_hoc_name, physics_overrides
+from tests.study.conftest import run_cli
+
+TINY = ["solver.duration_s=0.005", "cluster.n_workers=1", "--no-progress"]
+
+
+def _store_of(stdout: str) -> str:
+    return next(line for line in stdout.splitlines() if ".zarr:" in line).split(":", 1)[0]
+
+
+def test_a_changed_single_case_never_prints_the_old_result(tmp_path: Path) -> None:
+    dry = run_cli(["run", *TINY], tmp_path)
+    low = run_cli(["run", *TINY, "friction=low"], tmp_path)
+    assert dry.returncode == low.returncode == 0, low.stderr
+    assert _store_of(dry.stdout) != _store_of(low.stdout)
+    assert "1 ok, 0 failed, 0 skipped" in low.stdout
+    case = [ln for ln in low.stdout.splitlines() if ln.startswith("case ")]
+    assert case and case != [ln for ln in dry.stdout.splitlines() if ln.startswith("case ")]
+
+
+def test_a_one_case_store_of_another_config_is_refused(tmp_path: Path) -> None:
+    """The 0-d store once passed the conflict check (np.argwhere on a 0-d array)."""
+    store = f"study.store={tmp_path / 'one.zarr'}"
+    assert run_cli(["run", *TINY, store], tmp_path).returncode == 0
+    refused = run_cli(["run", *TINY, store, "friction=low"], tmp_path)
+    assert refused.returncode == 2
+    assert "belongs to another grid" in refused.stderr and "has another config" in refused.stderr
+
+
+def test_a_grid_after_a_single_case_gets_its_own_store(tmp_path: Path) -> None:
+    assert run_cli(["run", *TINY], tmp_path).returncode == 0
+    grid = run_cli(["run", "-m", *TINY, "implant.cup_radius_mm=25,20"], tmp_path)
+    assert grid.returncode == 0, grid.stderr
+    assert "cup_radius_mm=25,20" in _store_of(grid.stdout)
+
+
+def test_edited_gait_csv_is_a_new_case(tmp_path: Path) -> None:
+    profile = tmp_path / "profile.csv"
+    rows = ["time [s],f_x [N],f_y [N],omega [rad/s]"]
+    rows += [f"{t:.2f},0,{1000 + 2000 * np.sin(np.pi * t):.3f},0" for t in np.arange(0, 1.01, 0.1)]
+    profile.write_text("\n".join(rows) + "\n")
+    overrides = ["gait=csv", f"gait.path={profile}"]
+    before = case_id(compose(overrides))
+    profile.write_text(profile.read_text().replace(",1000", ",100"))
+    assert case_id(compose(overrides)) != before
+
+
+def test_option_labels_and_execution_keys_do_not_change_identity() -> None:
+    typed_out = ["friction.static=0.00015", "friction.dynamic=0.0001"]
+    assert case_id(compose(["friction=low"])) == case_id(compose(typed_out))
+    assert case_id(compose(["solver.wall_time_limit_s=5"])) == case_id(compose([]))
+
+
+@pytest.mark.parametrize(("overrides", "named"), [
+    (["friction=low", "cluster.n_workers=2", "study.store=x.zarr"], ["friction=low"]),
+    (["solver.wall_time_limit_s=3"], []),
+])
+def test_only_physics_overrides_name_a_store(overrides: list[str], named: list[str]) -> None:
+    assert physics_overrides(overrides) == named
+
+
+def test_ad_hoc_names_are_file_names() -> None:
+    name = ad_hoc_name("default", ["gait.path=/tmp/a b/p.csv", "implant.cup_radius_mm=16"],
+                       "0123abcd")
+    assert name == "default__path=-tmp-a-b-p.csv__cup_radius_mm=16__0123abcd"
+
+
+def test_record_cycles_keeps_the_kept_cycle_at_its_true_time(tmp_path: Path) -> None:
+    store = tmp_path / "cycles.zarr"
+    done = run_cli(["run", "--no-progress", "cluster.n_workers=1", "gait.period_s=0.01",
+                    "solver.cycles=3", "solver.record_cycles=1", "analysis.lyapunov=false",
+                    f"study.store={store}"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    ds = hipstudy.open_study(store)
+    # 3 cycles of 10 ms at 50 kHz, the last kept: t = 20 ms ... 30 ms, 501 samples.
+    assert ds.sizes["time"] == 501
+    assert float(ds["time"][0]) == pytest.approx(0.02, abs=1e-12)
+    assert float(ds["time"][-1]) == pytest.approx(0.03, abs=1e-12)
+    assert np.isfinite(np.asarray(ds["y"].values, dtype=float)).all()
+    assert np.isfinite(float(ds["y"].sel(time=0.025, method="nearest")))
+
+
+def test_a_failed_case_prints_its_error_not_nan_fields(tmp_path: Path) -> None:
+    done = run_cli(["run", *TINY, "solver.max_steps=10"], tmp_path)
+    assert done.returncode == 1
+    assert "status failed" in done.stdout and "error: solver.max_steps=10 reached" in done.stdout
+    assert "nan" not in done.stdout.lower()

@@ -19,6 +19,7 @@ import yaml
 
 from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ
 from hipstudy.errors import StoreError
+from hipstudy.study.query import matching
 
 PER_CASE_DIMS = ("time", "peak")
 """Dimensions that belong to one case; every other dimension is a grid axis."""
@@ -169,8 +170,11 @@ def case_table(ds: xr.Dataset) -> pd.DataFrame:
         classifier's reason) and ``error``. Results of non-``ok`` cases are NaN.
     """
     axes = grid_axes(ds)
-    index = pd.MultiIndex.from_product([ds[a].values for a in axes], names=axes)
-    table = index.to_frame(index=False)
+    if axes:
+        index = pd.MultiIndex.from_product([ds[a].values for a in axes], names=axes)
+        table = index.to_frame(index=False)
+    else:  # a one-case store: one row, no swept columns
+        table = pd.DataFrame(index=range(1))
     status = np.array([_text(s) for s in _scalar_values(ds, "status", axes)], dtype=object)
     status[~np.isin(status, ("ok", "failed"))] = MISSING
     ok = status == "ok"
@@ -197,7 +201,8 @@ def case_table(ds: xr.Dataset) -> pd.DataFrame:
     return table
 
 
-def select_cases(table: pd.DataFrame, where: str | None, limit: int) -> pd.DataFrame:
+def select_cases(table: pd.DataFrame, where: str | None, limit: int,
+                 frame: pd.DataFrame | None = None) -> pd.DataFrame:
     """The cases that get per-case panels.
 
     Parameters
@@ -205,12 +210,16 @@ def select_cases(table: pd.DataFrame, where: str | None, limit: int) -> pd.DataF
     table : pandas.DataFrame
         From :func:`case_table`.
     where : str or None
-        A pandas query over the table's columns, the same expression language as
-        ``hipstudy query --where`` (e.g. ``"friction == 'dry' and cup_radius_mm >= 16"``);
+        A pandas query, the expression language and columns of ``hipstudy query --where``
+        (grid coordinates, config values and stored variables in SI units, e.g.
+        ``"friction == 'dry' and max_penetration > 2e-6"``), evaluated over ``frame``;
         all matching cases are shown. ``None``: up to ``limit`` finished cases spread
         evenly over the grid (first and last included).
     limit : int
         Size of the default selection.
+    frame : pandas.DataFrame, optional
+        :func:`hipstudy.study.query.cases_frame` of the same study (rows in the table's
+        order); needed with ``where``.
 
     Returns
     -------
@@ -224,13 +233,8 @@ def select_cases(table: pd.DataFrame, where: str | None, limit: int) -> pd.DataF
     """
     stored = table[table["status"] != MISSING]
     if where is not None:
-        try:
-            return stored.query(where, engine="python")
-        except Exception as exc:
-            raise StoreError(
-                f"--cases {where!r} is not a valid selection ({exc}); use an expression over "
-                f"the columns {', '.join(table.columns)}."
-            ) from exc
+        chosen = matching(frame.reset_index(drop=True), where, "--cases")
+        return stored[stored.index.isin(chosen)]
     ok = stored[stored["status"] == "ok"]
     pool = ok if len(ok) else stored
     if len(pool) <= limit:

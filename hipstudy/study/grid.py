@@ -6,10 +6,10 @@ override, parsed by Hydra's own :class:`OverridesParser` (``a=1,2``, ``range(...
 product, except *zipped* axes: sweeps whose values belong together (an initial position
 is one (x, y) pair) are listed under one name and advance together along one dimension.
 
-Dimension names are the last component of the key (``implant.cup_radius_mm`` →
-``cup_radius_mm``); when two keys share a last component the full key with ``_`` for
-``.`` is used. A zipped group is one dimension named by the user; its coordinate labels
-are the values joined by ``/`` and each key also gets its own coordinate on it.
+Dimension names come from :func:`parameter_names` (``implant.cup_radius_mm`` →
+``cup_radius_mm``, ``friction.dynamic`` → ``friction_dynamic``). A zipped group is one
+dimension named by the user; its coordinate labels are the values joined by ``/`` and each
+key also gets its own coordinate on it.
 """
 
 from __future__ import annotations
@@ -163,13 +163,30 @@ def split_overrides(overrides: Sequence[str]) -> tuple[list[str], list[tuple[str
     return fixed, sweeps
 
 
-def _dim_names(keys: Sequence[str]) -> dict[str, str]:
-    short = {key: _key_name(key).split(".")[-1] for key in keys}
+def parameter_names(keys: Sequence[str]) -> dict[str, str]:
+    """Readable names of dotted config keys, as grid dims and query columns.
+
+    The group for a config-group choice or an option's ``name`` (``friction``,
+    ``friction.name`` → ``friction``); the last component where it names itself with a
+    unit or a compound word (``implant.cup_radius_mm`` → ``cup_radius_mm``); otherwise,
+    or where two keys share a last component, the key with ``_`` for ``.``
+    (``friction.dynamic`` → ``friction_dynamic``, ``solver.rtol`` → ``solver_rtol``).
+    """
+    def short(key: str) -> str:
+        parts = _key_name(key).split(".")
+        if len(parts) == 1:
+            return parts[0]
+        if parts[-1] == "name":
+            return parts[0]
+        return parts[-1] if "_" in parts[-1] else "_".join(parts)
+
+    names = {key: short(key) for key in keys}
     counts: dict[str, int] = {}
-    for name in short.values():
+    for name in names.values():
         counts[name] = counts.get(name, 0) + 1
     return {key: (name if counts[name] == 1 else _key_name(key).replace(".", "_"))
-            for key, name in short.items()}
+            for key, name in names.items()}
+
 
 
 def build_grid(fixed: Sequence[str], sweeps: Sequence[tuple[str, Sequence[str]]],
@@ -218,7 +235,7 @@ def build_grid(fixed: Sequence[str], sweeps: Sequence[tuple[str, Sequence[str]]]
             shown = ", ".join(f"{k} has {n}" for k, n in lengths.items())
             raise ConfigError(f"zip {name}: zipped sweeps need equal lengths; {shown} values.")
     single = [key for key, _ in sweeps if _key_name(key) not in zipped_of]
-    names = _dim_names(single)
+    names = parameter_names(single)
     axes, emitted = [], set()
     for key, vals in sweeps:
         bare = _key_name(key)
@@ -245,6 +262,8 @@ def zip_coordinates(axis: Axis) -> dict[str, tuple]:
     """Per-key coordinates along a zipped axis (e.g. ``x_mm`` and ``y_mm`` on ``position``)."""
     if len(axis.keys) == 1:
         return {}
-    names = _dim_names(axis.keys)
+    last = [_key_name(key).split(".")[-1] for key in axis.keys]
+    names = dict(zip(axis.keys, last, strict=True)) if len(set(last)) == len(last) else \
+        parameter_names(axis.keys)
     return {f"{axis.name}_{names[key]}": _label([row[j] for row in axis.values])
             for j, key in enumerate(axis.keys)}

@@ -9,6 +9,7 @@ Python equivalent of ``hipstudy query``::
 
 from __future__ import annotations
 
+import ast
 import json
 import re
 from collections import Counter
@@ -16,30 +17,88 @@ from collections import Counter
 import numpy as np
 import pandas as pd
 import xarray as xr
+import yaml
 
 from hipstudy.errors import StoreError
+from hipstudy.study.grid import parameter_names
 
-PER_CASE_DIMS = ("time",)
+PER_CASE_DIMS = ("time", "peak")
+"""Dims that belong to one case; every other dim of a study Dataset is a grid axis."""
+SERIES_DIMS = ("time",)
 """Dims that make a variable a series rather than a per-case value in a table."""
 CASE_ID_PATTERN = re.compile(r"^[0-9a-f]{16}$")
+CONFIG_SKIP_GROUPS = ("study", "cluster", "hydra")
+"""Config groups that are not case parameters (where and how the study ran)."""
+YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def grid_dims(ds: xr.Dataset) -> tuple[str, ...]:
-    """The swept-parameter dims of a study Dataset (in store order)."""
-    return tuple(ds.attrs["layout"]["grid"])
+    """The swept-parameter dims of a study Dataset, in its dim order.
+
+    Read from the Dataset itself (every dim but the per-case ones), so a Dataset whose
+    zipped axis was re-indexed by a numeric component still reads right.
+    """
+    per_case = set(PER_CASE_DIMS) | set(ds.attrs.get("layout", {}).get("sizes", {}))
+    return tuple(str(d) for d in ds.dims if d not in per_case)
 
 
 def table_variables(ds: xr.Dataset) -> list[str]:
     """Variables that are one value (or one short ``peak`` vector) per case."""
     dims = set(grid_dims(ds))
     return [name for name, var in ds.data_vars.items()
-            if not set(var.dims) & set(PER_CASE_DIMS) and set(var.dims) - {"peak"} <= dims]
+            if not set(var.dims) & set(SERIES_DIMS) and set(var.dims) - {"peak"} <= dims]
 
 
-def cases_frame(ds: xr.Dataset, variables: list[str] | None = None) -> pd.DataFrame:
-    """One row per case: grid coordinates, then ``variables`` (default: every table one).
+def _flat(mapping: dict, prefix: str = "") -> dict[str, object]:
+    out: dict[str, object] = {}
+    for key, value in mapping.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{name}."))
+        elif not isinstance(value, list):
+            out[name] = value
+    return out
 
-    ``peak`` variables become lists (NaN padding dropped).
+
+def config_frame(ds: xr.Dataset) -> pd.DataFrame:
+    """One row per grid point (C order over :func:`grid_dims`): every case's resolved
+    config values as columns named by :func:`~hipstudy.study.grid.parameter_names` (the
+    grid's own dim names; NaN where no case)."""
+    dims = grid_dims(ds)
+    if "config_yaml" not in ds.variables:
+        return pd.DataFrame(index=range(int(np.prod([ds.sizes[d] for d in dims]))))
+    texts = np.asarray(ds["config_yaml"].transpose(*dims).values, dtype=object).reshape(-1)
+    rows = []
+    for text in texts:
+        loaded = yaml.load(str(text), Loader=YAML_LOADER) if text else None  # noqa: S506
+        flat = _flat(loaded) if isinstance(loaded, dict) else {}
+        rows.append({k: v for k, v in flat.items() if k.split(".")[0] not in CONFIG_SKIP_GROUPS})
+    keys = list(dict.fromkeys(k for row in rows for k in row))
+    names = parameter_names(keys)
+    return pd.DataFrame([{names[k]: row.get(k, np.nan) for k in keys} for row in rows],
+                        columns=[names[k] for k in keys])
+
+
+def cases_frame(ds: xr.Dataset, variables: list[str] | None = None,
+                config: bool = True) -> pd.DataFrame:
+    """One row per case: grid coordinates, config values, then ``variables``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study Dataset (:func:`hipstudy.open_study`).
+    variables : list of str, optional
+        Per-case variables (default: every table one, see :func:`table_variables`),
+        in SI units as stored (their ``units`` attrs: :func:`column_units`).
+    config : bool
+        Add every case's resolved config values (``friction``, ``cup_radius_mm``,
+        ``friction_dynamic``, ...), so any parameter is queryable whether swept or not.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Rows in C order over :func:`grid_dims`; ``peak`` variables become lists (NaN
+        padding dropped).
     """
     dims = grid_dims(ds)
     names = table_variables(ds) if variables is None else variables
@@ -55,7 +114,33 @@ def cases_frame(ds: xr.Dataset, variables: list[str] | None = None) -> pd.DataFr
             row[name] = [float(v) for v in value if np.isfinite(v)] if value.ndim else \
                 _scalar(value)
         rows.append(row)
-    return pd.DataFrame(rows, columns=coords + names)
+    frame = pd.DataFrame(rows, columns=coords + names)
+    if config:
+        extra = config_frame(ds)
+        extra = extra[[c for c in extra.columns if c not in frame.columns]]
+        frame = pd.concat([frame[coords], extra, frame[names]], axis=1)
+    return frame
+
+
+def column_units(ds: xr.Dataset, columns: list[str]) -> dict[str, str]:
+    """Units of table columns: a variable's or coordinate's ``units`` attr, or the unit a
+    config key's name carries (``cup_radius_mm`` → mm); '' where none applies."""
+    units = {}
+    for column in columns:
+        attr = ds[column].attrs.get("units", "") if column in ds.variables else ""
+        if not attr:
+            for suffix, unit in UNIT_SUFFIXES:
+                if column.endswith(suffix):
+                    attr = unit
+                    break
+        units[column] = "" if attr == "1" else str(attr)
+    return units
+
+
+UNIT_SUFFIXES = (("_mm", "mm"), ("_m_s2", "m/s^2"), ("_m_s", "m/s"), ("_gpa", "GPa"),
+                 ("_kg_m3", "kg/m^3"), ("_kg", "kg"), ("_hz", "Hz"), ("_deg", "deg"),
+                 ("_n", "N"), ("_s", "s"), ("_m", "m"))
+"""Units carried by config key names (hipstudy names keys with their units)."""
 
 
 def _scalar(value: np.ndarray) -> object:
@@ -74,15 +159,68 @@ def select_cases(ds: xr.Dataset, where: str | None) -> pd.DataFrame:
     frame = cases_frame(ds)
     if not where:
         return frame
+    return frame.loc[matching(frame, where, "--where")]
+
+
+FILTER_NODES = (
+    ast.Expression, ast.BoolOp, ast.And, ast.Or, ast.UnaryOp, ast.Not, ast.USub, ast.UAdd,
+    ast.Invert, ast.Compare, ast.Eq, ast.NotEq, ast.Lt, ast.LtE, ast.Gt, ast.GtE, ast.In,
+    ast.NotIn, ast.BinOp, ast.Add, ast.Sub, ast.Mult, ast.Div, ast.FloorDiv, ast.Mod,
+    ast.Pow, ast.BitAnd, ast.BitOr, ast.Name, ast.Load, ast.Constant, ast.List, ast.Tuple,
+)
+"""What a filter may contain: column names, literals, comparisons, and/or/not, in,
+arithmetic. No attribute access, calls, subscripts, lambdas or pandas' ``@`` locals, so a
+filter is data and never runs code."""
+
+
+def check_filter(where: str, columns: list[str], option: str) -> None:
+    """Refuse a filter that is not a data-only expression over ``columns``.
+
+    Raises
+    ------
+    StoreError
+        A syntax error, a construct outside :data:`FILTER_NODES`, or an unknown name.
+    """
+    try:
+        tree = ast.parse(where.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise StoreError(f"{option} {where!r} is not a valid selection (syntax error at "
+                         f"column {exc.offset}); write e.g. \"friction == 'dry' and "
+                         "cup_radius_mm >= 16\".") from None
+    for node in ast.walk(tree):
+        if not isinstance(node, FILTER_NODES):
+            raise StoreError(f"{option} {where!r} is not a valid selection: "
+                             f"{type(node).__name__} is not allowed (a filter compares "
+                             "columns with literals: ==, <, in, and, or, not, arithmetic).")
+        if isinstance(node, ast.Constant) and not isinstance(
+                node.value, str | int | float | bool | type(None)):
+            raise StoreError(f"{option} {where!r} is not a valid selection: the literal "
+                             f"{node.value!r} is not a number or a string.")
+        if isinstance(node, ast.Name) and node.id not in columns:
+            raise StoreError(f"{option} {where!r} is not a valid selection: no column "
+                             f"{node.id!r}; columns are {', '.join(columns)}.")
+
+
+def matching(frame: pd.DataFrame, where: str, option: str) -> pd.Index:
+    """Index of the rows of ``frame`` for which the filter ``where`` holds.
+
+    ``where`` is checked by :func:`check_filter` (data only), then evaluated by pandas.
+
+    Raises
+    ------
+    StoreError
+        The expression is invalid, not data-only, or names an unknown column
+        (``option`` names the command-line option in the message).
+    """
     scalars = frame[[c for c in frame.columns
                      if not frame[c].map(lambda v: isinstance(v, list)).any()]]
+    check_filter(where, [str(c) for c in scalars.columns], option)
     try:
-        keep = scalars.query(where).index
+        return scalars.query(where, engine="python").index
     except Exception as exc:  # noqa: BLE001 - pandas raises many kinds for a bad expression
         known = ", ".join(scalars.columns)
-        raise StoreError(f"--where {where!r}: {type(exc).__name__}: {exc}; columns are "
-                         f"{known}.") from None
-    return frame.loc[keep]
+        raise StoreError(f"{option} {where!r} is not a valid selection "
+                         f"({type(exc).__name__}: {exc}); columns are {known}.") from None
 
 
 def status_counts(ds: xr.Dataset) -> dict[str, int]:

@@ -1,0 +1,45 @@
+"""A filter (``query --where``, ``report --cases``) is data: it never runs code (issue #12)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from hipstudy.errors import StoreError
+from hipstudy.study.query import matching
+
+FRAME = pd.DataFrame({"friction": ["dry", "low", "dry"], "cup_radius_mm": [25.0, 25.0, 16.0],
+                      "max_penetration": [2.1e-6, 2.0e-6, 1.9e-6]})
+
+
+@pytest.mark.parametrize(("where", "rows"), [
+    ("friction == 'dry'", [0, 2]),
+    ("friction == 'dry' and cup_radius_mm >= 16", [0, 2]),
+    ("friction in ['low'] or max_penetration * 1e6 < 1.95", [1, 2]),
+    ("not (cup_radius_mm == 25)", [2]),
+    ("(friction == 'dry') & ~(cup_radius_mm < 20)", [0]),
+])
+def test_data_filters_select_rows(where: str, rows: list[int]) -> None:
+    assert list(matching(FRAME, where, "--where")) == rows
+
+
+@pytest.mark.parametrize(("where", "said"), [
+    ("@pd.io.common.os.system('touch pwned') == 0", "syntax error"),
+    ("friction.__class__ == 1", "Attribute is not allowed"),
+    ("__import__('os').system('touch pwned') == 0", "Call is not allowed"),
+    ("friction[0] == 'd'", "Subscript is not allowed"),
+    ("(lambda: 1)() == 1", "not allowed"),
+    ("nope > 1", "no column 'nope'"),
+    ("friction ==", "syntax error"),
+])
+def test_code_in_a_filter_is_refused_before_anything_runs(where: str, said: str,
+                                                          tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch
+                                                          ) -> None:
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(StoreError, match="not a valid selection") as info:
+        matching(FRAME, where, "--where")
+    assert said in str(info.value)
+    assert list(tmp_path.iterdir()) == []

@@ -57,6 +57,90 @@ def _loop(x: np.ndarray, n_min: int, n_fade: int) -> np.ndarray:
     return np.concatenate(pieces)
 
 
+def squeak_audio(
+    values: np.ndarray,
+    sample_rate_hz: float,
+    band_hz: tuple[float, float] = (300.0, 10000.0),
+    audio_rate_hz: int = 44100,
+) -> np.ndarray:
+    """A series as audio samples in its own units, not yet normalised.
+
+    The series is band-passed (4th-order Butterworth, ``sosfiltfilt``, zero phase) and
+    resampled to ``audio_rate_hz`` with ``scipy.signal.resample_poly`` (rational ratio
+    with denominator <= 1000). Keeping the units lets several files share one scale
+    (see :func:`write_audio`), so their loudness compares by ear.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Samples [unit], e.g. head acceleration [m/s^2], uniformly sampled.
+    sample_rate_hz : float
+        Sampling rate of ``values`` [Hz].
+    band_hz : tuple of float
+        Pass band [Hz]; the upper edge is capped at 0.95 x the Nyquist frequency.
+    audio_rate_hz : int
+        Audio sampling rate [Hz].
+
+    Returns
+    -------
+    numpy.ndarray
+        Audio samples [unit] at ``audio_rate_hz``.
+    """
+    x = np.asarray(values, dtype=float)
+    if x.ndim != 1 or x.size < 2:
+        raise ValueError(f"values must be 1-D with at least 2 samples, got shape {x.shape}.")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("values must be finite to be written as sound.")
+    filtered = _band_pass(x - np.mean(x), float(sample_rate_hz), band_hz)
+    ratio = Fraction(int(audio_rate_hz), 1) / Fraction(float(sample_rate_hz)).limit_denominator(
+        1000
+    )
+    ratio = ratio.limit_denominator(1000)
+    return signal.resample_poly(filtered, ratio.numerator, ratio.denominator)
+
+
+def write_audio(audio: np.ndarray, audio_rate_hz: int, path: str | Path,
+                full_scale: float | None = None, min_duration_s: float = 3.0) -> Path:
+    """Write audio samples as a looped mono 16-bit PCM WAV.
+
+    Parameters
+    ----------
+    audio : numpy.ndarray
+        Samples [unit] (see :func:`squeak_audio`).
+    audio_rate_hz : int
+        Their rate [Hz].
+    path : str or pathlib.Path
+        Output file; parent folders are created.
+    full_scale : float, optional
+        The value [unit] written at 0.9 of 16-bit full scale; files written with one
+        ``full_scale`` compare by ear. Default: this file's own peak (loudest possible).
+    min_duration_s : float
+        The audio is looped with 10 ms linear crossfades to at least this long [s].
+
+    Returns
+    -------
+    pathlib.Path
+        The written file. A zero signal writes silence.
+    """
+    peak = float(np.max(np.abs(audio))) if full_scale is None else float(full_scale)
+    if peak > 0.0:
+        audio = np.clip(audio * (FULL_SCALE_FRACTION / peak), -1.0, 1.0)
+    n_min = int(np.ceil(min_duration_s * audio_rate_hz))
+    audio = _loop(audio, n_min, round(CROSSFADE_S * audio_rate_hz))
+    pcm = np.round(audio * np.iinfo(np.int16).max).astype(np.int16)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    wavfile.write(path, int(audio_rate_hz), pcm)
+    return path
+
+
+def relative_level_db(peak: float, reference_peak: float) -> float:
+    """Level of a signal with ``peak`` against ``reference_peak`` [dB] (-inf for silence)."""
+    if peak <= 0.0 or reference_peak <= 0.0:
+        return -np.inf
+    return 20.0 * np.log10(peak / reference_peak)
+
+
 def write_squeak_wav(
     values: np.ndarray,
     sample_rate_hz: float,
@@ -64,14 +148,13 @@ def write_squeak_wav(
     band_hz: tuple[float, float] = (300.0, 10000.0),
     audio_rate_hz: int = 44100,
     min_duration_s: float = 3.0,
+    full_scale: float | None = None,
 ) -> Path:
     """Write a series as a listenable mono 16-bit PCM WAV file.
 
-    The series is band-passed (4th-order Butterworth, ``sosfiltfilt``, zero phase),
-    resampled to ``audio_rate_hz`` with ``scipy.signal.resample_poly`` (rational ratio
-    with denominator <= 1000), normalised to 0.9 of full scale and looped with 10 ms
-    linear crossfades to at least ``min_duration_s`` (a 1 s gait cycle becomes 3 s of
-    audio). A zero signal writes silence.
+    :func:`squeak_audio` then :func:`write_audio`: band-passed, resampled, normalised to
+    0.9 of full scale (its own peak, or ``full_scale`` [unit] shared by several files)
+    and looped to at least ``min_duration_s`` (a 1 s gait cycle becomes 3 s of audio).
 
     Parameters
     ----------
@@ -87,30 +170,13 @@ def write_squeak_wav(
         Audio sampling rate [Hz].
     min_duration_s : float
         Minimum duration of the audio [s].
+    full_scale : float, optional
+        See :func:`write_audio`.
 
     Returns
     -------
     pathlib.Path
         The written file.
     """
-    x = np.asarray(values, dtype=float)
-    if x.ndim != 1 or x.size < 2:
-        raise ValueError(f"values must be 1-D with at least 2 samples, got shape {x.shape}.")
-    if not np.all(np.isfinite(x)):
-        raise ValueError("values must be finite to be written as sound.")
-    filtered = _band_pass(x - np.mean(x), float(sample_rate_hz), band_hz)
-    ratio = Fraction(int(audio_rate_hz), 1) / Fraction(float(sample_rate_hz)).limit_denominator(
-        1000
-    )
-    ratio = ratio.limit_denominator(1000)
-    audio = signal.resample_poly(filtered, ratio.numerator, ratio.denominator)
-    peak = float(np.max(np.abs(audio)))
-    if peak > 0.0:
-        audio = audio * (FULL_SCALE_FRACTION / peak)
-    n_min = int(np.ceil(min_duration_s * audio_rate_hz))
-    audio = _loop(audio, n_min, round(CROSSFADE_S * audio_rate_hz))
-    pcm = np.round(audio * np.iinfo(np.int16).max).astype(np.int16)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    wavfile.write(path, int(audio_rate_hz), pcm)
-    return path
+    audio = squeak_audio(values, sample_rate_hz, band_hz, audio_rate_hz)
+    return write_audio(audio, audio_rate_hz, path, full_scale, min_duration_s)

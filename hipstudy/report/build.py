@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from hipstudy.analysis.sound import write_squeak_wav
+from hipstudy.analysis.sound import relative_level_db, squeak_audio, write_audio
 from hipstudy.errors import StoreError
 from hipstudy.report import compare
 from hipstudy.report.case_figures import (
@@ -55,6 +55,7 @@ from hipstudy.report.data import (
 from hipstudy.report.html import write_html
 from hipstudy.report.markdown import write_markdown
 from hipstudy.report.style import save_figure
+from hipstudy.study.query import cases_frame
 
 DEFAULT_PANEL_LIMIT = 8
 """Cases with per-case panels when no ``cases`` selection is given."""
@@ -100,35 +101,59 @@ def _section(name: str, path: str, ds: xr.Dataset) -> StudySection:
 
 
 def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: str,
-                out_dir: Path) -> CasePanel:
-    """Draw one case's figure and write its squeak WAV."""
+                out_dir: Path) -> tuple[CasePanel, tuple[np.ndarray, int] | None]:
+    """Draw one case's figure; return its panel and its squeak audio and audio rate [Hz]
+    (written later, on the report's shared scale)."""
     label = case_label(row, section.axes)
     slug = _slug(f"{prefix}{label}")
-    summary = (f"status {row['status']}, response class {row['response_class']}, dominant "
-               f"squeak {format_value(round(row['dominant_frequency_hz']))} Hz, max "
-               f"penetration {row['max_penetration_um']:.3g} µm")
     if row["status"] != "ok":
         summary = f"status {row['status']}: {row['error'] or 'no error recorded'}"
+    else:
+        squeak = row["dominant_frequency_hz"]
+        squeak_text = f"{squeak:.0f} Hz" if np.isfinite(squeak) else "none in the band"
+        summary = (f"status ok, response class {row['response_class']}, dominant squeak "
+                   f"{squeak_text}, max penetration {row['max_penetration_um']:.3g} µm")
     case = case_dataset(ds, row, section.axes)
-    finite = np.isfinite(np.asarray(case["ay"].values, dtype=float))
-    n_valid = finite.size if finite.all() else int(np.argmin(finite))
-    if n_valid < 64:
+    rows = np.flatnonzero(np.isfinite(np.asarray(case["ay"].values, dtype=float)))
+    if rows.size < 64:
         return CasePanel(label=prefix + label, summary=summary, figure=None, audio=None,
                          note="No time series stored for this case (it failed before "
-                              "producing samples).")
+                              "producing samples)."), None
+    # A case's samples sit at their own times on the study's time axis (NaN elsewhere).
+    case = case.isel(time=slice(int(rows[0]), int(rows[-1]) + 1))
     geometry = case_geometry(case)
     fig = case_figure(case, geometry, f"{prefix}{label}")
     figure, width_px = save_figure(fig, out_dir / FIGURES_DIR / f"case_{slug}.png")
-    audio_rate = (REPORT_AUDIO_RATE_HZ if geometry.band_hz[1] < REPORT_AUDIO_RATE_HZ / 2
-                  else 2 * REPORT_AUDIO_RATE_HZ)
-    audio = write_squeak_wav(np.asarray(case["ay"].values, dtype=float)[:n_valid],
-                             sample_rate_hz(case), out_dir / AUDIO_DIR / f"{slug}.wav",
-                             band_hz=geometry.band_hz, audio_rate_hz=audio_rate)
-    note = "" if n_valid == finite.size else (
-        f"Drawn up to the failure at t = {float(case['time'].values[n_valid - 1]):.4g} s.")
+    rate = _audio_rate(geometry.band_hz)
+    audio = squeak_audio(np.asarray(case["ay"].values, dtype=float), sample_rate_hz(case),
+                         band_hz=geometry.band_hz, audio_rate_hz=rate)
+    note = "" if row["status"] == "ok" else (
+        f"Drawn up to the failure at t = {float(case['time'].values[-1]):.4g} s.")
     return CasePanel(label=prefix + label, summary=summary,
                      figure=figure.relative_to(out_dir).as_posix(),
-                     audio=audio.relative_to(out_dir).as_posix(), note=note, width_px=width_px)
+                     audio=f"{AUDIO_DIR}/{slug}.wav", note=note, width_px=width_px), (audio, rate)
+
+
+def _audio_rate(band_hz: tuple[float, float]) -> int:
+    return (REPORT_AUDIO_RATE_HZ if band_hz[1] < REPORT_AUDIO_RATE_HZ / 2
+            else 2 * REPORT_AUDIO_RATE_HZ)
+
+
+def _write_audio(panels: list[CasePanel], audios: list[tuple[np.ndarray, int] | None],
+                 out_dir: Path) -> None:
+    """Write every panel's WAV on one shared scale, so loudness compares by ear.
+
+    The loudest case plays at 0.9 of full scale; each panel states its level against it
+    [dB] (16-bit audio spans about 96 dB, so a case 90 dB quieter is all but silent).
+    """
+    peaks = [float(np.max(np.abs(a[0]))) if a is not None else 0.0 for a in audios]
+    loudest = max(peaks, default=0.0)
+    for panel, audio, peak in zip(panels, audios, peaks, strict=True):
+        if audio is None:
+            continue
+        write_audio(audio[0], audio[1], out_dir / panel.audio,
+                    full_scale=loudest if loudest > 0.0 else None)
+        panel.audio_level_db = relative_level_db(peak, loudest)
 
 
 def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
@@ -161,7 +186,9 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
     sections = [_section(n, p, ds) for n, p, ds in zip(names, paths, datasets, strict=True)]
     shared = compare.shared_axes(names, [s.axes for s in sections])
     limit = max(1, panel_limit // len(sections))
-    selections = [select_cases(s.table, cases, limit) for s in sections]
+    selections = [select_cases(s.table, cases, limit,
+                               cases_frame(ds) if cases is not None else None)
+                  for s, ds in zip(sections, datasets, strict=True)]
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / FIGURES_DIR).mkdir(exist_ok=True)
 
@@ -180,13 +207,16 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
         comparisons.append(FigureEntry(title, comparison_caption(chosen, len(tables)),
                                        path.relative_to(out_dir).as_posix(), width_px))
 
-    panels = []
+    panels, audios = [], []
     selected_total = 0
     for section, ds, chosen_rows in zip(sections, datasets, selections, strict=True):
         selected_total += len(chosen_rows)
         prefix = f"{section.name}: " if len(sections) > 1 else ""
         for _, row in chosen_rows.iterrows():
-            panels.append(_case_panel(ds, section, row, prefix, out_dir))
+            panel, audio = _case_panel(ds, section, row, prefix, out_dir)
+            panels.append(panel)
+            audios.append(audio)
+    _write_audio(panels, audios, out_dir)
     total = sum(s.counts["total"] for s in sections)
     if cases is not None:
         selection = f"Cases selected by --cases {cases!r}: {selected_total} of {total}."

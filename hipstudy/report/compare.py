@@ -31,13 +31,16 @@ COMPARED = (
 def shared_axes(names: Sequence[str], axes: Sequence[Sequence[str]]) -> list[str]:
     """Grid axes common to every study, in the first study's order.
 
+    One study, or studies that are each a single case, share the empty list (single cases
+    compare one to one).
+
     Raises
     ------
     StoreError
-        The studies share no axis.
+        Several studies, some with swept axes, share no axis.
     """
     common = [a for a in axes[0] if all(a in other for other in axes[1:])]
-    if not common:
+    if not common and len(axes) > 1 and any(axes):
         described = "; ".join(f"{n}: {', '.join(a) or 'no axes'}"
                               for n, a in zip(names, axes, strict=True))
         raise StoreError(
@@ -55,6 +58,8 @@ def matched_cases(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
     values against the baseline's case.
     """
     suffixes = (f" [{names[0]}]", f" [{names[1]}]")
+    if not axes:  # single cases (or no shared axis): every case against every case
+        return base.merge(other, how="cross", suffixes=suffixes)
     return base.merge(other, on=list(axes), how="inner", suffixes=suffixes)
 
 

@@ -198,6 +198,20 @@ class CasePanel:
     note: str = ""
     width_px: int = 0
     """Display width of the figure [CSS px]."""
+    audio_level_db: float | None = None
+    """Level of the audio against the loudest case of the report [dB]: every WAV of a
+    report shares one scale, so their loudness compares by ear."""
+
+    def audio_level_text(self) -> str:
+        """The audio level in words, e.g. 'loudest case' or '-94 dB against the loudest'."""
+        level = self.audio_level_db
+        if level is None:
+            return ""
+        if level == 0.0:
+            return "the loudest case of this report (all audio shares one scale)"
+        if not level > -1e300:
+            return "silent"
+        return f"{level:.0f} dB against the loudest case (all audio shares one scale)"
 
 
 @dataclass

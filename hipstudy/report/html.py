@@ -182,7 +182,8 @@ def write_html(content: ReportContent, path: Path) -> Path:
         out.append(f"<h3>{escape(panel.label)}</h3><p>{escape(panel.summary)}</p>")
         if panel.audio:
             out.append(f'<p>Squeak (band-passed ÿ, looped): <audio controls preload="none" '
-                       f'src="{escape(panel.audio)}"></audio></p>')
+                       f'src="{escape(panel.audio)}"></audio> '
+                       f'<span class="note">level: {escape(panel.audio_level_text())}</span></p>')
         if panel.figure:
             out.append(f'<figure><img src="{escape(panel.figure)}" alt="{escape(panel.label)}" '
                        f'style="width: {panel.width_px}px">'

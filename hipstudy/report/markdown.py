@@ -56,7 +56,8 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
         if panel.figure:
             lines += [f"![{panel.label}]({panel.figure})", ""]
         if panel.audio:
-            lines += [f"Squeak audio: [{panel.audio}]({panel.audio})", ""]
+            lines += [f"Squeak audio: [{panel.audio}]({panel.audio}) (level: "
+                      f"{panel.audio_level_text()})", ""]
         if panel.note:
             lines += [panel.note, ""]
     path.write_text("\n".join(lines), encoding="utf-8")

@@ -1,0 +1,146 @@
+"""The 0-1 test for chaos (Gottwald & Melbourne) and the oversampling guard before it."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft
+from numba import njit
+
+MIN_ZERO_ONE_SAMPLES = 1000
+MAX_ZERO_ONE_SAMPLES = 20_000
+"""The 0-1 test uses at most the last 20 000 samples after the guard: K has converged by
+then (Gottwald & Melbourne use N of 1e3 to 1e4) and it keeps 100 FFTs cheap."""
+OVERSAMPLING_RATIO = 10.0
+K_CHAOS = 0.8
+K_REGULAR = 0.2
+
+
+def oversampling_guard(
+    values: np.ndarray, max_ratio: float = OVERSAMPLING_RATIO
+) -> tuple[np.ndarray, int]:
+    """Halve the sampling while ``(max - min) / mean|dx| > max_ratio``.
+
+    Returns
+    -------
+    values : numpy.ndarray
+        Every ``2**n_halvings``-th sample.
+    n_halvings : int
+        Number of halvings done (stops at a constant series or below 4 samples).
+    """
+    x = np.asarray(values, dtype=float)
+    n_halvings = 0
+    while x.size >= 4:
+        mean_step = float(np.mean(np.abs(np.diff(x))))
+        if mean_step == 0.0 or (np.max(x) - np.min(x)) / mean_step <= max_ratio:
+            break
+        x = x[::2]
+        n_halvings += 1
+    return x, n_halvings
+
+
+@njit(cache=True, nogil=True)
+def translation_variables(phi: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Translation variables z_c(n) = sum_{j<=n} phi_j exp(i j c), shape (len(c), len(phi)).
+
+    The real and imaginary parts are Gottwald & Melbourne's p_c(n) and q_c(n).
+    """
+    n_c, n = c.size, phi.size
+    z = np.empty((n_c, n), dtype=np.complex128)
+    for i in range(n_c):
+        re = 0.0
+        im = 0.0
+        for j in range(n):
+            angle = (j + 1) * c[i]
+            re += phi[j] * np.cos(angle)
+            im += phi[j] * np.sin(angle)
+            z[i, j] = complex(re, im)
+    return z
+
+
+def mean_square_displacement(z: np.ndarray, n_cut: int) -> np.ndarray:
+    """M(n) = mean_j |z[j+n] - z[j]|^2 for n = 1..n_cut, rows of z independently.
+
+    Uses all N - n pairs at lag n; the sum of products is an autocorrelation evaluated by
+    FFT (zero-padded, no wrap-around), so the cost is O(N log N) per row.
+    """
+    n = z.shape[-1]
+    size = scipy.fft.next_fast_len(n + n_cut + 1)
+    spectrum = scipy.fft.fft(z, n=size, axis=-1, workers=-1)
+    autocorrelation = scipy.fft.ifft(np.abs(spectrum) ** 2, axis=-1, workers=-1)
+    lags = np.arange(1, n_cut + 1)
+    square = np.abs(z) ** 2
+    cumulative = np.concatenate((np.zeros(z.shape[:-1] + (1,)), np.cumsum(square, -1)), -1)
+    head = cumulative[..., n - lags]
+    tail = cumulative[..., -1:] - cumulative[..., lags]
+    total = head + tail - 2.0 * autocorrelation[..., lags].real
+    return np.maximum(total, 0.0) / (n - lags)
+
+
+def _zero_one_k(phi: np.ndarray, n_c: int, rng_seed: int) -> tuple[float, np.ndarray]:
+    """Median K and per-c correlation coefficients of the modified 0-1 test."""
+    phi = phi - np.mean(phi)
+    n = phi.size
+    n_cut = n // 10
+    c = np.random.default_rng(rng_seed).uniform(np.pi / 5, 4 * np.pi / 5, n_c)
+    lags = np.arange(1, n_cut + 1, dtype=float)
+    lags_centred = lags - lags.mean()
+    k_c = np.empty(n_c)
+    chunk = max(1, int(4e6 // n))
+    for start in range(0, n_c, chunk):
+        sl = slice(start, start + chunk)
+        msd = mean_square_displacement(translation_variables(phi, c[sl]), n_cut)
+        centred = msd - msd.mean(axis=1, keepdims=True)
+        norm = np.sqrt(np.sum(centred**2, axis=1) * np.sum(lags_centred**2))
+        dot = centred @ lags_centred
+        k_c[sl] = np.divide(dot, norm, out=np.zeros_like(dot), where=norm > 0)
+    return float(np.median(k_c)), k_c
+
+
+def zero_one_test(
+    values: np.ndarray, n_c: int = 100, rng_seed: int = 0, guard: bool = True
+) -> float:
+    r"""The 0-1 test for chaos: K near 1 for chaotic, near 0 for regular dynamics.
+
+    For random c in (π/5, 4π/5) the translation variables
+
+    .. math::
+
+        p_c(n) + i q_c(n) = \sum_{j=1}^{n} \phi_j e^{i j c}
+
+    diffuse (mean-square displacement M_c(n) grows linearly in n) for chaotic data and
+    stay bounded for regular data. K_c is the correlation coefficient of n and the
+    modified mean-square displacement D_c(n) for n = 1..N/10; K is the median over c.
+    D_c = M_c - V_osc with V_osc = (E φ)^2 (1 - cos nc) / (1 - cos c) (Gottwald &
+    Melbourne 2009); here φ is centred first, which removes the oscillatory term from
+    p_c, q_c exactly, so V_osc vanishes. M_c is computed with FFT sums, O(N log N) per
+    c, and p_c, q_c by a numba kernel. A K_c of a constant D_c is taken as 0.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Observable φ_j, uniformly sampled.
+    n_c : int
+        Number of random frequencies c.
+    rng_seed : int
+        Seed of the c draw (K is deterministic for a given seed).
+    guard : bool
+        Apply :func:`oversampling_guard` first.
+
+    Returns
+    -------
+    float
+        K in [-1, 1].
+
+    References
+    ----------
+    G. A. Gottwald, I. Melbourne, Proc. R. Soc. A 460 (2004) 603-611;
+    SIAM J. Appl. Dyn. Syst. 8 (2009) 129-145.
+    """
+    x = np.asarray(values, dtype=float)
+    if guard:
+        x = oversampling_guard(x)[0]
+    if x.size < 20:
+        raise ValueError(f"the 0-1 test needs at least 20 samples, got {x.size}.")
+    return _zero_one_k(x[-MAX_ZERO_ONE_SAMPLES:], n_c, rng_seed)[0]
+
+

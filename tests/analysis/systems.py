@@ -3,8 +3,11 @@
 Maps are iterated directly; flows are integrated by a fixed-step classical RK4 compiled
 with numba (steps are small fractions of the fastest time scale, so the trajectories are
 converged to far below what the classification can see). Each generator discards a
-transient before sampling.
+transient before sampling. Flow series are cached (``cached_flow_series``) so the suite
+fixture and the tests that need the same trajectory integrate it once.
 """
+
+from functools import lru_cache
 
 import numpy as np
 from numba import njit
@@ -56,7 +59,18 @@ def _lorenz(t, s, params):
     return np.array([sigma * (s[1] - s[0]), s[0] * (rho - s[2]) - s[1], s[0] * s[1] - beta * s[2]])
 
 
-RHS = {"ueda": _ueda, "van_der_pol": _van_der_pol, "lorenz": _lorenz}
+@njit(cache=True)
+def _brusselator(t, s, params):
+    a, b = params[0], params[1]
+    return np.array([a - (b + 1.0) * s[0] + s[0] ** 2 * s[1], b * s[0] - s[0] ** 2 * s[1]])
+
+
+RHS = {
+    "ueda": _ueda,
+    "van_der_pol": _van_der_pol,
+    "lorenz": _lorenz,
+    "brusselator": _brusselator,
+}
 
 
 @njit(cache=True)
@@ -101,6 +115,15 @@ def flow_series(system, params, s0, dt, n_samples, t_transient, steps_per_sample
         n_samples,
         n_transient,
     )
+
+
+@lru_cache(maxsize=32)
+def cached_flow_series(system, params, s0, dt, n_samples, t_transient, steps_per_sample):
+    """:func:`flow_series` for hashable (tuple) arguments, integrated once per process; the
+    returned array is read-only because it is shared."""
+    x = flow_series(system, params, s0, dt, n_samples, t_transient, steps_per_sample)
+    x.flags.writeable = False
+    return x
 
 
 def flow_advance(system, params, h):

@@ -26,8 +26,23 @@ def _forced(system, params, s0):
     """Series sampled 50 times per forcing period after 500 periods of transient."""
     forcing_period = TWO_PI / params[2]
     dt = forcing_period / SAMPLES_PER_PERIOD
-    x = systems.flow_series(system, params, s0, dt, N_FLOW, 500 * forcing_period, 8)
+    x = systems.cached_flow_series(system, params, s0, dt, N_FLOW, 500 * forcing_period, 8)
     return x, dt, forcing_period
+
+
+AUTONOMOUS = {
+    "van der pol mu=1": ("van_der_pol", (1.0, 0.0, 1.0), (2.0, 0.0)),
+    "brusselator a=1 b=3": ("brusselator", (1.0, 3.0), (1.0, 1.0)),
+}
+AUTONOMOUS_SAMPLING = {0.37: 6000, 0.05: 20_000}
+"""dt -> samples: 6000 x 0.37 = 2220 and 20 000 x 0.05 = 1000 time units (150-330 periods of
+6.66 and 7.16); RK4 at h = dt / round(dt / 0.01) <= 0.01, 200 time units of transient."""
+
+
+def _autonomous(name, dt):
+    system, params, s0 = AUTONOMOUS[name]
+    steps = max(1, round(dt / 0.01))
+    return systems.cached_flow_series(system, params, s0, dt, AUTONOMOUS_SAMPLING[dt], 200.0, steps)
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +66,10 @@ def suite():
         "quasi-periodic",
     )
     cases["van der pol w=1"] = (*_forced("van_der_pol", (0.2, 0.1, 1.0), (2.0, 0.0)), "periodic")
-    lorenz = systems.flow_series(
+    for name in AUTONOMOUS:
+        for dt in AUTONOMOUS_SAMPLING:
+            cases[f"{name} dt={dt}"] = (_autonomous(name, dt), dt, None, "periodic")
+    lorenz = systems.cached_flow_series(
         "lorenz", (10.0, 28.0, 8.0 / 3.0), (1.0, 1.0, 20.0), 0.01, 50_000, 100.0, 10
     )
     cases["lorenz dt=0.1"] = (lorenz[::10], 0.1, None, "chaotic")
@@ -78,6 +96,10 @@ CLEAN_NAMES = [
     "van der pol w=1",
     "lorenz dt=0.1",
     "lorenz dt=0.01",
+    "van der pol mu=1 dt=0.37",
+    "van der pol mu=1 dt=0.05",
+    "brusselator a=1 b=3 dt=0.37",
+    "brusselator a=1 b=3 dt=0.05",
 ]
 
 

@@ -61,11 +61,33 @@ called periodic (forced van der Pol at w = sqrt 2 without its forcing period: a 
 the stroboscopic section decides.
 """
 
-from hipstudy.analysis.classify.evidence import classify_series
+from hipstudy.analysis.classify.evidence import (
+    classify_model,
+    classify_series,
+    gather_model_evidence,
+    gather_series_evidence,
+)
 from hipstudy.analysis.classify.lyapunov import largest_lyapunov
-from hipstudy.analysis.classify.periodicity import recurrence_mismatch, stroboscopic_section
-from hipstudy.analysis.classify.rules import LABELS, Classification
-from hipstudy.analysis.classify.spectral import spectral_lines
+from hipstudy.analysis.classify.periodicity import (
+    find_series_period,
+    period_residual,
+    recurrence_mismatch,
+    residual_predictability,
+    section_contraction,
+    section_period,
+    section_tolerance,
+    stroboscopic_section,
+)
+from hipstudy.analysis.classify.rules import (
+    LABELS,
+    Classification,
+    ModelEvidence,
+    SeriesEvidence,
+    decide,
+    decide_model,
+    lyapunov_sign,
+)
+from hipstudy.analysis.classify.spectral import HarmonicFamily, harmonic_family, spectral_lines
 from hipstudy.analysis.classify.zero_one import (
     mean_square_displacement,
     oversampling_guard,
@@ -76,11 +98,27 @@ from hipstudy.analysis.classify.zero_one import (
 __all__ = [
     "LABELS",
     "Classification",
+    "HarmonicFamily",
+    "ModelEvidence",
+    "SeriesEvidence",
+    "classify_model",
     "classify_series",
+    "decide",
+    "decide_model",
+    "find_series_period",
+    "gather_model_evidence",
+    "gather_series_evidence",
+    "harmonic_family",
     "largest_lyapunov",
+    "lyapunov_sign",
     "mean_square_displacement",
     "oversampling_guard",
+    "period_residual",
     "recurrence_mismatch",
+    "residual_predictability",
+    "section_contraction",
+    "section_period",
+    "section_tolerance",
     "spectral_lines",
     "stroboscopic_section",
     "translation_variables",

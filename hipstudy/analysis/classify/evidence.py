@@ -1,34 +1,143 @@
-"""Gathering the evidence and applying the rules: the entry points."""
+"""Entry points: gather the evidence, then apply the rules of :mod:`.rules`.
+
+:func:`classify_series` classifies any scalar series from its samples alone (the public
+validation suite); :func:`classify_model` classifies a model trajectory from its
+stroboscopic section at solver precision, its tangent-linear exponent and Floquet
+multiplier, and the data-only evidence of an observable.
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from hipstudy.analysis.classify.periodicity import (
-    MAX_PERIOD,
     MIN_STROBE_POINTS,
-    PERIOD_TOL,
     SMOOTH_E1,
-    _find_period,
+    find_series_period,
     recurrence_mismatch,
+    section_contraction,
+    section_period,
     stroboscopic_section,
 )
-from hipstudy.analysis.classify.rules import Classification
-from hipstudy.analysis.classify.spectral import N_LINES, spectral_lines
+from hipstudy.analysis.classify.rules import (
+    LYAPUNOV_RELATIVE_THRESHOLD,
+    MIN_SAMPLES,
+    Classification,
+    ModelEvidence,
+    SeriesEvidence,
+    decide,
+    decide_model,
+)
+from hipstudy.analysis.classify.spectral import harmonic_family, spectral_lines
 from hipstudy.analysis.classify.zero_one import (
-    K_CHAOS,
-    K_REGULAR,
     MAX_ZERO_ONE_SAMPLES,
     MIN_ZERO_ONE_SAMPLES,
     _zero_one_k,
     oversampling_guard,
 )
 
-MIN_SAMPLES = 256
-QUASI_PERIODIC_LINE_FRACTION = 0.9
-PURE_LINE_FRACTION = 0.995
-LYAPUNOV_RELATIVE_THRESHOLD = 0.02
 CONSTANT_RTOL = 1e-12
+"""A series whose std is below 1e-12 of its largest magnitude is constant (rounding)."""
+MAX_HARMONIC_SAMPLES = 2**15
+"""The harmonic test uses at most the last 32768 samples: 1/32768 of the sampling rate
+resolves any suite fundamental to < 1e-3 of itself, and one FFT stays ~1 ms."""
+
+
+def _float(value: float | None) -> float:
+    return float("nan") if value is None else float(value)
+
+
+def gather_series_evidence(
+    values: np.ndarray,
+    dt: float,
+    forcing_period: float | None = None,
+    lyapunov_exponent: float | None = None,
+    lyapunov_ci_halfwidth: float | None = None,
+    lyapunov_threshold: float | None = None,
+) -> SeriesEvidence:
+    """All data-only evidence of a series (arguments as :func:`classify_series`)."""
+    x = np.asarray(values, dtype=float)
+    if not dt > 0:
+        raise ValueError(f"dt must be > 0, got {dt}.")
+    n = int(x.size)
+    base = {
+        "n_samples": n,
+        "dt": float(dt),
+        "forcing_period": _float(forcing_period),
+        "lyapunov_exponent": _float(lyapunov_exponent),
+        "lyapunov_ci_halfwidth": _float(lyapunov_ci_halfwidth),
+    }
+    if x.ndim != 1 or n < MIN_SAMPLES or not np.all(np.isfinite(x)):
+        return SeriesEvidence(**base, finite=bool(np.all(np.isfinite(x))))
+    scale = float(np.std(x))
+    if scale <= CONSTANT_RTOL * max(float(np.max(np.abs(x))), np.finfo(float).tiny):
+        return SeriesEvidence(
+            **base, constant=True, period=float(dt), period_points=1,
+            period_source="constant", recurrence_mismatch=0.0,
+        )
+    found: dict[str, object] = {}
+
+    # Periodicity: the stroboscopic section when there are enough forcing periods, else the
+    # series at integer lags, else (unforced only) the harmonic family of its lines.
+    section = None
+    if forcing_period is not None:
+        section = stroboscopic_section(x, dt, float(forcing_period))
+        found["n_strobe_points"] = int(section.size)
+        found["strobe_spread"] = float(np.std(section) / scale)
+        if section.size < MIN_STROBE_POINTS:
+            section = None
+    if section is not None:
+        judged = find_series_period(section, scale, smooth=False)
+        found["stroboscopic"] = True
+        found["strobe_distinct_points"] = judged.period or int(section.size)
+        step = float(forcing_period)
+        source = "stroboscopic"
+    else:
+        smooth = bool(recurrence_mismatch(x, 1, scale)[1] < SMOOTH_E1)
+        judged = find_series_period(x, scale, smooth=smooth)
+        step = float(dt)
+        source = "series"
+    found["recurrence_mismatch"] = judged.residual
+    found["residual_predictability"] = judged.predictability
+    if judged.period:
+        found.update(period=judged.period * step, period_points=judged.period,
+                     period_source=source)
+    # The harmonic family is evidence for every series (a structured residual under the
+    # lines of one period is not quasi-periodicity); it decides a period only when the
+    # series is autonomous, because a forced series has its section.
+    family = harmonic_family(x[-MAX_HARMONIC_SAMPLES:])
+    found.update(
+        n_harmonic_lines=family.n_lines,
+        n_harmonics_matched=family.n_matched,
+        highest_harmonic=family.harmonic,
+        broadband_fraction=family.broadband_fraction,
+        broadband_predictability=family.predictability,
+        fundamental_frequency=family.fundamental / dt,
+    )
+    if not judged.period and forcing_period is None and family.periodic:
+        found.update(period=float(dt) / family.fundamental, period_source="harmonics")
+
+    # 0-1 test after the oversampling guard, and the spectral lines.
+    guarded, n_halvings = oversampling_guard(x)
+    guarded = guarded[-MAX_ZERO_ONE_SAMPLES:]
+    found["n_halvings"] = n_halvings
+    found["line_fraction"], found["spectral_entropy"], found["n_lines"] = spectral_lines(
+        x[-MAX_ZERO_ONE_SAMPLES * 2**n_halvings :]
+    )
+    reference_time = (
+        float(forcing_period) if forcing_period is not None else float(dt) * 2**n_halvings
+    )
+    found["lyapunov_threshold"] = (
+        LYAPUNOV_RELATIVE_THRESHOLD / reference_time
+        if lyapunov_threshold is None
+        else float(lyapunov_threshold)
+    )
+    if not found.get("period_source") and guarded.size >= MIN_ZERO_ONE_SAMPLES:
+        k, k_per_c = _zero_one_k(guarded, 100, 0)
+        found.update(k_01=k, n_samples_01=int(guarded.size), k_per_c=k_per_c)
+    return SeriesEvidence(**base, **found)
 
 
 def classify_series(
@@ -37,8 +146,9 @@ def classify_series(
     forcing_period: float | None = None,
     lyapunov_exponent: float | None = None,
     lyapunov_threshold: float | None = None,
+    lyapunov_ci_halfwidth: float | None = None,
 ) -> Classification:
-    """Classify a uniformly sampled scalar series; the module docstring gives the rules.
+    """Classify a uniformly sampled scalar series (data-only entry point).
 
     Parameters
     ----------
@@ -48,150 +158,116 @@ def classify_series(
         Sampling interval [time unit]; 1 for maps.
     forcing_period : float, optional
         Period of the forcing [time unit] (e.g. the gait period), for the stroboscopic
-        section.
+        section. Without it the series is treated as autonomous: a period may then also
+        come from the harmonic family of its spectral lines.
     lyapunov_exponent : float, optional
-        Largest Lyapunov exponent [1/time unit], e.g. from :func:`largest_lyapunov`.
+        Largest Lyapunov exponent [1/time unit].
     lyapunov_threshold : float, optional
-        Exponent above which it supports chaos [1/time unit]; default ``0.02 / T_ref``.
+        |exponent| below it is small [1/time unit]; default ``0.02 / T_ref``.
+    lyapunov_ci_halfwidth : float, optional
+        Half-width of the exponent's confidence interval [1/time unit]; without it the
+        exponent is compared with the threshold alone.
 
     Returns
     -------
     Classification
-        Label and evidence.
+        Label and evidence; the package docstring gives the rules.
     """
-    x = np.asarray(values, dtype=float)
-    if not dt > 0:
-        raise ValueError(f"dt must be > 0, got {dt}.")
-    n = x.size
-    evidence: dict[str, object] = {"n_samples": n, "dt": float(dt)}
-    if lyapunov_exponent is not None:
-        evidence["lyapunov_exponent"] = float(lyapunov_exponent)
-    if x.ndim != 1 or n < MIN_SAMPLES or not np.all(np.isfinite(x)):
-        return Classification(
-            "unresolved",
-            f"needs a finite 1-D series of at least {MIN_SAMPLES} samples, got {n}.",
-            **evidence,
+    return decide(
+        gather_series_evidence(
+            values, dt, forcing_period, lyapunov_exponent, lyapunov_ci_halfwidth,
+            lyapunov_threshold,
         )
-    scale = float(np.std(x))
-    if scale <= CONSTANT_RTOL * max(float(np.max(np.abs(x))), np.finfo(float).tiny):
-        return Classification(
-            "periodic",
-            "constant series: an equilibrium (fixed point).",
-            **evidence,
-            period_points=1,
-            period=float(dt),
-            recurrence_mismatch=0.0,
-        )
-
-    # 1. Periodicity, on the stroboscopic section when there are enough forcing periods.
-    strobe = None
-    if forcing_period is not None:
-        section = stroboscopic_section(x, dt, float(forcing_period))
-        evidence["n_strobe_points"] = int(section.size)
-        evidence["strobe_spread"] = float(np.std(section) / scale)
-        if section.size >= MIN_STROBE_POINTS:
-            strobe = section
-    if strobe is not None:
-        e = recurrence_mismatch(strobe, 3 * MAX_PERIOD, scale)
-        period_samples, lag, mismatch = _find_period(e, smooth=False, max_period=MAX_PERIOD)
-        period_time = period_samples * float(forcing_period)
-        evidence["stroboscopic"] = True
-        evidence["strobe_distinct_points"] = lag if lag else int(strobe.size)
-    else:
-        e1 = recurrence_mismatch(x, 1, scale)[1]
-        smooth = bool(e1 < SMOOTH_E1)
-        max_period = n // 4 if smooth else MAX_PERIOD
-        e = recurrence_mismatch(x, 3 * max_period + 2, scale)
-        period_samples, lag, mismatch = _find_period(e, smooth=smooth, max_period=max_period)
-        period_time = period_samples * float(dt)
-    evidence["recurrence_mismatch"] = mismatch
-    if lag:
-        evidence["period"] = float(period_time)
-        evidence["period_points"] = lag
-
-    # 2. 0-1 test after the oversampling guard, and the spectral lines.
-    guarded, n_halvings = oversampling_guard(x)
-    guarded = guarded[-MAX_ZERO_ONE_SAMPLES:]
-    evidence["n_halvings"] = n_halvings
-    evidence["line_fraction"], evidence["spectral_entropy"], evidence["n_lines"] = spectral_lines(
-        x[-MAX_ZERO_ONE_SAMPLES * 2**n_halvings :]
     )
-    reference_time = (
-        float(forcing_period) if forcing_period is not None else float(dt) * 2**n_halvings
+
+
+def gather_model_evidence(
+    section: np.ndarray | None,
+    section_tolerance: np.ndarray | None,
+    lyapunov_exponent: float | None,
+    lyapunov_ci_halfwidth: float | None,
+    floquet_multiplier: float | None,
+    series: np.ndarray | None,
+    dt: float | None,
+    forcing_period: float | None,
+    n_cycles: int,
+) -> ModelEvidence:
+    """All evidence of a model trajectory (arguments as :func:`classify_model`)."""
+    period = _float(forcing_period)
+    points = np.empty((0, 0)) if section is None else np.atleast_2d(np.asarray(section, float))
+    if points.size == 0:
+        points = np.empty((0, 0))
+    found: dict[str, object] = {"n_section_points": int(points.shape[0])}
+    if points.shape[0] >= 2:
+        if section_tolerance is None:
+            raise ValueError("section_tolerance is required with a section of >= 2 points.")
+        tol = np.broadcast_to(np.asarray(section_tolerance, float), (points.shape[1],))
+        if not np.all(tol > 0):
+            raise ValueError(f"section_tolerance must be > 0 per component, got {tol}.")
+        found["section_period"] = section_period(points, tol)
+        found["section_contraction"], found["section_offset"] = section_contraction(points, tol)
+    series_evidence = None
+    if series is not None and dt is not None:
+        series_evidence = gather_series_evidence(series, dt, forcing_period)
+    reference = period if math.isfinite(period) else float("nan")
+    if not math.isfinite(reference) and series_evidence is not None:
+        reference = float(dt) * 2**series_evidence.n_halvings
+    return ModelEvidence(
+        n_cycles=int(n_cycles),
+        forcing_period=period,
+        floquet_multiplier=_float(floquet_multiplier),
+        lyapunov_exponent=_float(lyapunov_exponent),
+        lyapunov_ci_halfwidth=_float(lyapunov_ci_halfwidth),
+        lyapunov_threshold=LYAPUNOV_RELATIVE_THRESHOLD / reference,
+        series=series_evidence,
+        **found,
     )
-    threshold = (
-        LYAPUNOV_RELATIVE_THRESHOLD / reference_time
-        if lyapunov_threshold is None
-        else float(lyapunov_threshold)
-    )
-    evidence["lyapunov_threshold"] = threshold
-    lyapunov_chaotic = None if lyapunov_exponent is None else bool(lyapunov_exponent > threshold)
 
-    if lag:
-        if lyapunov_chaotic:
-            return Classification(
-                "unresolved",
-                f"period {lag} found but the Lyapunov exponent {lyapunov_exponent:.3g} "
-                f"exceeds {threshold:.3g}.",
-                **evidence,
-            )
-        where = "stroboscopic section" if strobe is not None else "series"
-        return Classification(
-            "periodic",
-            f"the {where} repeats with period {lag} (mismatch {mismatch:.2g} < {PERIOD_TOL}).",
-            **evidence,
-        )
 
-    if guarded.size < MIN_ZERO_ONE_SAMPLES:
-        return Classification(
-            "unresolved",
-            f"no period found and only {guarded.size} samples after {n_halvings} halvings "
-            f"(the 0-1 test needs {MIN_ZERO_ONE_SAMPLES}).",
-            **evidence,
-        )
-    k, k_per_c = _zero_one_k(guarded, 100, 0)
-    evidence["k_01"] = k
-    evidence["n_samples_01"] = int(guarded.size)
-    evidence["k_per_c"] = k_per_c
-    line_fraction = evidence["line_fraction"]
+def classify_model(
+    section: np.ndarray | None,
+    section_tolerance: np.ndarray | None,
+    lyapunov_exponent: float | None,
+    lyapunov_ci_halfwidth: float | None,
+    floquet_multiplier: float | None,
+    series: np.ndarray | None,
+    dt: float | None,
+    forcing_period: float | None,
+    n_cycles: int,
+) -> Classification:
+    """Classify a model trajectory (model entry point).
 
-    if k >= K_CHAOS:
-        if line_fraction >= PURE_LINE_FRACTION:
-            reason = (
-                f"0-1 test K = {k:.2f} says chaotic but {line_fraction:.4f} of the power is "
-                f"in {N_LINES} spectral lines."
-            )
-            return Classification("unresolved", reason, **evidence)
-        if lyapunov_chaotic is False:
-            reason = (
-                f"0-1 test K = {k:.2f} says chaotic but the Lyapunov exponent "
-                f"{lyapunov_exponent:.3g} is not above {threshold:.3g}."
-            )
-            return Classification("unresolved", reason, **evidence)
-        return Classification(
-            "chaotic", f"no period, 0-1 test K = {k:.2f} >= {K_CHAOS}.", **evidence
+    Parameters
+    ----------
+    section : numpy.ndarray or None
+        Stroboscopic section, shape (n_points, n_state): the state at each gait-cycle
+        start over the last cycles [SI]. None or empty with fewer than 2 cycles or an
+        unforced gait.
+    section_tolerance : numpy.ndarray or None
+        Per-component absolute tolerance [state units], e.g. from
+        :func:`~hipstudy.analysis.classify.periodicity.section_tolerance`.
+    lyapunov_exponent, lyapunov_ci_halfwidth : float or None
+        lambda_1 from the tangent-linear equations and its confidence half-width [1/s].
+    floquet_multiplier : float or None
+        |mu_max| of the monodromy matrix [-].
+    series : numpy.ndarray or None
+        An observable (e.g. the head acceleration), uniformly sampled, for the 0-1 test
+        and the spectral lines.
+    dt : float or None
+        Its sampling interval [s].
+    forcing_period : float or None
+        Gait period [s]; None for an unforced gait.
+    n_cycles : int
+        Gait cycles simulated.
+
+    Returns
+    -------
+    Classification
+        Label and evidence; the package docstring gives the rules.
+    """
+    return decide_model(
+        gather_model_evidence(
+            section, section_tolerance, lyapunov_exponent, lyapunov_ci_halfwidth,
+            floquet_multiplier, series, dt, forcing_period, n_cycles,
         )
-    if k <= K_REGULAR:
-        if line_fraction < QUASI_PERIODIC_LINE_FRACTION:
-            reason = (
-                f"0-1 test K = {k:.2f} says regular but only {line_fraction:.2f} of the "
-                f"power is in spectral lines."
-            )
-            return Classification("unresolved", reason, **evidence)
-        if lyapunov_chaotic:
-            reason = (
-                f"0-1 test K = {k:.2f} says regular but the Lyapunov exponent "
-                f"{lyapunov_exponent:.3g} exceeds {threshold:.3g}."
-            )
-            return Classification("unresolved", reason, **evidence)
-        return Classification(
-            "quasi-periodic",
-            f"no period, 0-1 test K = {k:.2f} <= {K_REGULAR}, {line_fraction:.3f} of the power "
-            f"in spectral lines.",
-            **evidence,
-        )
-    return Classification(
-        "unresolved",
-        f"no period and the 0-1 test is inconclusive (K = {k:.2f}).",
-        **evidence,
     )

@@ -1,17 +1,87 @@
-"""Periodicity: recurrence of a series or of its stroboscopic section."""
+"""Periodicity: of a data series against its own noise floor, of a model's stroboscopic
+section against the solver's precision.
+
+Data series
+-----------
+A candidate period p (integer lag) is judged by the *residual after the period*: the
+series minus its mean profile over p (the average of every p-th sample at each phase).
+Its size alone cannot separate measurement noise from small-amplitude chaos (a 2 %
+chaotic component leaves the same 2 % residual as 2 % noise), so its *structure* decides:
+:func:`residual_predictability` predicts each residual sample from the successor of its
+nearest neighbour in a delay embedding. White noise cannot be predicted that way (ratio 1),
+chaos and any smooth deviation (a slow drift, a second frequency) can (ratio near 0).
+
+Model sections
+--------------
+:func:`section_period` compares section points p cycles apart component by component
+with an absolute tolerance derived from the solver's rtol/atol (:func:`section_tolerance`);
+:func:`section_contraction` measures how fast a not yet periodic section converges.
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft
 from scipy import interpolate
+from scipy.spatial import cKDTree
 
-PERIOD_TOL = 0.03
 MAX_PERIOD = 32
+"""Longest period searched, in section points / map iterates: longer "periods" of a finite
+record are indistinguishable from quasi-periodicity."""
 MIN_STROBE_POINTS = 16
+"""Section points needed before a forced series is judged on its stroboscopic section
+(two periods of every length up to 8 and room for the residual's noise test)."""
 SMOOTH_E1 = 0.25
+"""A series whose lag-1 mismatch e(1) is below 0.25 is smooth (oversampled): its integer
+lags start after it has decorrelated and go up to a quarter of the record."""
 DECORRELATED_E = 0.5
+"""Mismatch above which a smooth series has moved away from itself (half way to the value
+1 of uncorrelated samples)."""
+MAX_SMOOTH_CANDIDATES = 8
+"""Recurrence minima of a smooth series tested for a period before giving up: a period that
+is a whole number of samples shows at its first minimum; later ones are near-returns."""
+RESOLVED_RESIDUAL = 1e-4
+"""Residual (rms over the series' std) below which a period is accepted without a noise
+test: clean periodic suite series leave <= 1e-5 (RK4 error, cubic-spline sections), and
+below 1e-4 a data series cannot say whether a deviation is dynamics or resolution."""
+NOISY_RESIDUAL_MAX = 0.1
+"""Largest noise-like residual (rms over std) still called periodic: at 10 % noise the
+period is still evident; beyond it the data are too noisy to call."""
+NOISE_LIKE_PREDICTABILITY = 0.7
+"""A residual is noise when nearest-neighbour prediction leaves at least 0.7 of the error of
+predicting an independent sample: white noise gives 1 +- 0.05 at a few hundred points, a
+chaotic map below 0.1, a smooth residual below 0.05."""
+EMBEDDING_DIMENSIONS = (1, 2, 3)
+"""Delay embeddings tried for the prediction (the best counts): 1 for a 1-D map, 2 for
+Hénon, 3 for the section of a forced oscillator observed through one coordinate."""
+MAX_PREDICTION_POINTS = 4096
+"""The prediction uses at most the last 4096 residual samples (the ratio is settled by then
+and the k-d tree query stays below ~20 ms)."""
+SECTION_WINDOW = 4
+"""Section points (at least 2p) over which a period p must hold: the last four gait cycles
+compare three pairs for period 1."""
+MAX_SECTION_PERIOD = 8
+"""Longest section period searched [gait cycles]."""
+CONTRACTION_RATIOS = 3
+"""Successive-difference ratios (at most) whose geometric mean is the contraction rate."""
 
+
+@dataclass(frozen=True)
+class SeriesPeriod:
+    """Result of :func:`find_series_period`.
+
+    ``period`` is in samples (NaN if none), ``residual`` the rms residual after the best
+    candidate over the series' std, ``predictability`` the residual's nearest-neighbour
+    prediction ratio (NaN if not needed), ``noise_like`` whether that ratio is above
+    :data:`NOISE_LIKE_PREDICTABILITY`.
+    """
+
+    period: int
+    residual: float
+    predictability: float
+    noise_like: bool
 
 
 def recurrence_mismatch(x: np.ndarray, max_lag: int, scale: float) -> np.ndarray:
@@ -30,51 +100,84 @@ def recurrence_mismatch(x: np.ndarray, max_lag: int, scale: float) -> np.ndarray
     return np.sqrt(mean_square / 2.0) / scale
 
 
-def _refined_minimum(e: np.ndarray, lag: int) -> tuple[float, float]:
-    """Parabola through e^2 at lag-1, lag, lag+1: (fractional lag, e at the minimum)."""
-    if lag < 1 or lag + 1 >= e.size:
-        return float(lag), float(e[lag])
-    a, b, c = e[lag - 1] ** 2, e[lag] ** 2, e[lag + 1] ** 2
-    curvature = a - 2.0 * b + c
-    if curvature <= 0:
-        return float(lag), float(e[lag])
-    offset = float(np.clip(0.5 * (a - c) / curvature, -1.0, 1.0))
-    value = b - 0.25 * (a - c) * offset
-    return lag + offset, float(np.sqrt(max(value, 0.0)))
+def period_residual(x: np.ndarray, period: int) -> np.ndarray:
+    """The series minus its mean profile over ``period`` samples (whole periods only)."""
+    n_periods = x.size // period
+    block = np.asarray(x[-n_periods * period :], dtype=float).reshape(n_periods, period)
+    return (block - block.mean(axis=0)).ravel()
 
 
-def _find_period(e: np.ndarray, smooth: bool, max_period: int) -> tuple[float, int, float]:
-    """First period passing the tolerance at three multiples.
+def residual_predictability(residual: np.ndarray) -> float:
+    r"""Nearest-neighbour prediction error of a residual over that of pure chance.
 
-    Returns (period in samples, integer lag, mismatch), with (nan, 0, best mismatch) when
-    no period passes.
+    For each delay vector :math:`(r_j, r_{j-1}, \ldots)` the nearest other vector
+    :math:`k` is found and :math:`r_{j+1}` is predicted by :math:`r_{k+1}`. The ratio is
+    :math:`\mathrm{rms}(r_{j+1} - r_{k+1}) / (\sqrt2\,\mathrm{rms}(r))`: 1 for independent
+    samples (the error of two independent draws), near 0 for a deterministic residual.
+    The smallest ratio over :data:`EMBEDDING_DIMENSIONS` is returned.
     """
+    r = np.asarray(residual, dtype=float)[-MAX_PREDICTION_POINTS:]
+    scale = float(np.sqrt(np.mean(r * r)))
+    if r.size < 16 or scale == 0.0:
+        return float("nan")
     best = float("inf")
+    for m in EMBEDDING_DIMENSIONS:
+        vectors = np.column_stack([r[m - 1 - i : r.size - 1 - i] for i in range(m)])
+        successors = r[m:]
+        _, neighbours = cKDTree(vectors).query(vectors, k=2)
+        error = successors - successors[neighbours[:, 1]]
+        best = min(best, float(np.sqrt(np.mean(error * error)) / (np.sqrt(2.0) * scale)))
+    return best
+
+
+def _judge(x: np.ndarray, period: int, scale: float) -> SeriesPeriod:
+    residual = period_residual(x, period)
+    size = float(np.sqrt(np.mean(residual * residual)) / scale)
+    if size <= RESOLVED_RESIDUAL:
+        return SeriesPeriod(period, size, float("nan"), True)
+    if size > NOISY_RESIDUAL_MAX:
+        return SeriesPeriod(0, size, float("nan"), False)
+    predictability = residual_predictability(residual)
+    noise_like = bool(predictability >= NOISE_LIKE_PREDICTABILITY)
+    return SeriesPeriod(period if noise_like else 0, size, predictability, noise_like)
+
+
+def find_series_period(x: np.ndarray, scale: float, smooth: bool) -> SeriesPeriod:
+    """Smallest integer period whose residual is resolved or noise-like.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Series or stroboscopic section.
+    scale : float
+        Standard deviation of the full series (the section's own spread may be tiny).
+    smooth : bool
+        Oversampled series: candidates are the recurrence minima after decorrelation, up
+        to a quarter of the record; otherwise every lag up to :data:`MAX_PERIOD`.
+
+    Returns
+    -------
+    SeriesPeriod
+        ``period`` 0 when none passed; the evidence is that of the candidate with the
+        smallest residual.
+    """
     if smooth:
+        e = recurrence_mismatch(x, x.size // 4 + 1, scale)
         above = np.flatnonzero(e >= DECORRELATED_E)
-        if above.size == 0:
-            return float("nan"), 0, float("nan")
-        candidates = np.arange(int(above[0]), min(max_period, (e.size - 2) // 3) + 1)
+        start = int(above[0]) if above.size else e.size
+        interior = np.arange(max(start, 1), e.size - 1)
+        minima = interior[(e[interior] <= e[interior - 1]) & (e[interior] <= e[interior + 1])]
+        candidates = minima[e[minima] <= NOISY_RESIDUAL_MAX][:MAX_SMOOTH_CANDIDATES]
     else:
-        candidates = np.arange(1, min(max_period, (e.size - 1) // 3) + 1)
+        candidates = np.arange(1, min(MAX_PERIOD, x.size // 3) + 1)
+    best = SeriesPeriod(0, float("nan"), float("nan"), False)
     for lag in candidates:
-        if smooth:
-            if not (e[lag] <= e[lag - 1] and e[lag] <= e[lag + 1]):
-                continue
-            period, mismatch = _refined_minimum(e, int(lag))
-            for k in (2, 3):
-                near = int(round(k * period))
-                if near + 1 >= e.size:
-                    mismatch = float("inf")
-                    break
-                mismatch = max(mismatch, _refined_minimum(e, near)[1])
-        else:
-            period = float(lag)
-            mismatch = float(max(e[lag], e[2 * lag], e[3 * lag]))
-        best = min(best, mismatch)
-        if mismatch < PERIOD_TOL:
-            return period, int(lag), mismatch
-    return float("nan"), 0, best if np.isfinite(best) else float("nan")
+        judged = _judge(x, int(lag), scale)
+        if judged.period:
+            return judged
+        if not judged.residual >= best.residual:
+            best = judged
+    return best
 
 
 def stroboscopic_section(x: np.ndarray, dt: float, forcing_period: float) -> np.ndarray:
@@ -91,3 +194,97 @@ def stroboscopic_section(x: np.ndarray, dt: float, forcing_period: float) -> np.
     return spline(np.arange(n_points) * forcing_period)
 
 
+# ---------------------------------------------------------------------------------------
+# Model sections
+
+
+def section_tolerance(
+    section: np.ndarray,
+    rtol: float,
+    atol_position_m: float,
+    atol_velocity_m_s: float,
+    factor: float = 100.0,
+) -> np.ndarray:
+    r"""Per-component absolute tolerance of a stroboscopic section [state units].
+
+    .. math::
+
+        \mathrm{tol}_i = f\,(\mathrm{atol}_i + \mathrm{rtol}\,\max_n |s_{n,i}|)
+
+    The state is (x, y, vx, vy, ...): the first half positions [m], the second half
+    velocities [m/s] (an odd extra component, e.g. a stored pre-impact rate, counts as a
+    velocity). ``factor`` = 100 because the error control bounds each *step's* local error
+    by about one rtol/atol unit, while two section points a cycle apart each carry the global
+    error of a cycle's thousands of steps; that error partly cancels and is partly damped by
+    the contraction, so it is taken as tens of units. 100 is that allowance with margin, not
+    a value measured on this model: check it against the solver's convergence test (a 10x
+    tighter rtol/atol should move the section by much less than the tolerance).
+
+    Parameters
+    ----------
+    section : numpy.ndarray
+        Shape (n_points, n_state).
+    rtol : float
+        Solver relative tolerance [-].
+    atol_position_m, atol_velocity_m_s : float
+        Solver absolute tolerances of positions [m] and velocities [m/s].
+    factor : float
+        Multiple of the local tolerance allowed between section points.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n_state,).
+    """
+    s = np.atleast_2d(np.asarray(section, dtype=float))
+    if s.size == 0:
+        raise ValueError("section is empty; a tolerance needs at least one section point.")
+    if not (rtol >= 0 and atol_position_m > 0 and atol_velocity_m_s > 0 and factor > 0):
+        raise ValueError(
+            f"rtol must be >= 0 and atol_position_m, atol_velocity_m_s, factor > 0; got "
+            f"{rtol}, {atol_position_m}, {atol_velocity_m_s}, {factor}."
+        )
+    n_state = s.shape[1]
+    n_position = n_state // 2
+    atol = np.where(np.arange(n_state) < n_position, atol_position_m, atol_velocity_m_s)
+    return factor * (atol + rtol * np.max(np.abs(s), axis=0))
+
+
+def section_period(
+    section: np.ndarray, tolerance: np.ndarray, max_period: int = MAX_SECTION_PERIOD
+) -> int:
+    """Smallest p <= max_period with |s_{n+p} - s_n| <= tolerance for every component and
+    every pair in the last max(2p, :data:`SECTION_WINDOW`) points; 0 if none.
+
+    Needs at least 2p points for a period p (every phase compared once).
+    """
+    s = np.atleast_2d(np.asarray(section, dtype=float))
+    tol = np.asarray(tolerance, dtype=float)
+    n = s.shape[0]
+    for p in range(1, max_period + 1):
+        if n < 2 * p:
+            break
+        window = s[-min(n, max(2 * p, SECTION_WINDOW)) :]
+        if np.all(np.abs(window[p:] - window[:-p]) <= tol):
+            return p
+    return 0
+
+
+def section_contraction(section: np.ndarray, tolerance: np.ndarray) -> tuple[float, float]:
+    """(contraction per cycle, last successive difference in tolerance units).
+
+    Differences d_n = max_i |s_{n+1,i} - s_{n,i}| / tol_i; the contraction is the geometric
+    mean of the last :data:`CONTRACTION_RATIOS` ratios d_{n+1} / d_n, NaN with fewer than
+    three points or if any of those ratios is not below 1 (no geometric convergence).
+    """
+    s = np.atleast_2d(np.asarray(section, dtype=float))
+    if s.shape[0] < 3:
+        return float("nan"), float("nan")
+    d = np.max(np.abs(np.diff(s, axis=0)) / np.asarray(tolerance, dtype=float), axis=1)
+    last = float(d[-1])
+    if np.any(d[-CONTRACTION_RATIOS - 1 :] == 0.0):
+        return float("nan"), last
+    ratios = d[1:][-CONTRACTION_RATIOS:] / d[:-1][-CONTRACTION_RATIOS:]
+    if not np.all(ratios < 1.0):
+        return float("nan"), last
+    return float(np.exp(np.mean(np.log(ratios)))), last

@@ -48,6 +48,11 @@ def _autonomous(name, dt):
 @pytest.fixture(scope="module")
 def suite():
     """name -> (series, dt, forcing period or None, expected label)."""
+    return build_suite()
+
+
+def build_suite():
+    """The validation suite (also importable for printing the measured evidence)."""
     cases = {}
     for r, label in (
         (3.2, "periodic"),
@@ -205,16 +210,82 @@ def test_per_class_accuracy(suite, noisy_results, capsys):
     noisy_accuracy = _accuracy(noisy_results)
     with capsys.disabled():
         print("\nper-class accuracy  clean:", clean_accuracy, " 1 % noise:", noisy_accuracy)
-    # Acceptance: every clean system in its class.
+    # Acceptance: every system in its class, clean and with 1 % noise (three seeds). The
+    # noise-like residual of a period is measured at 0.94-1.01 prediction ratio against
+    # the 0.7 threshold, and the K thresholds leave > 0.15 of margin (K 0.987-0.998 chaotic,
+    # |K| <= 0.033 quasi-periodic).
     assert all(value == 1.0 for value in clean_accuracy.values())
-    # With 1 % noise: at least 90 % per class (measured 100 %). The period tolerance (0.03)
-    # is three times the mismatch 1 % noise causes and the K thresholds leave 0.15 of
-    # margin, so noise at this level should change no verdict; 90 % allows one miss in
-    # ten without hiding a systematic failure.
-    assert all(value >= 0.9 for value in noisy_accuracy.values()), noisy_accuracy
-    # A miss may only be "unresolved", never another definite class.
-    wrong = [(n, e, g) for n, e, g in noisy_results if g not in (e, "unresolved")]
-    assert not wrong
+    assert all(value == 1.0 for value in noisy_accuracy.values()), noisy_accuracy
+
+
+@pytest.mark.parametrize("name", list(AUTONOMOUS))
+def test_autonomous_limit_cycles_are_periodic_at_incommensurate_sampling(suite, name):
+    periods = {}
+    for dt in AUTONOMOUS_SAMPLING:
+        x, _, _, _ = suite[f"{name} dt={dt}"]
+        result = classify_series(x, dt)
+        # No integer lag repeats them: the residual after the best lag is structured, and
+        # the period comes from the harmonic family of the lines, in time units.
+        assert result.period_source == "harmonics", result.reason
+        assert result.period_points == 0
+        assert result.n_harmonics_matched == result.n_harmonic_lines >= 4
+        periods[dt] = result.period
+    # The two samplings agree to 1e-4 (measured 1e-5: the fundamental is refitted on up to
+    # 41 harmonics at a resolution of 1/6000 and 1/20 000 of the sampling rate).
+    assert periods[0.37] == pytest.approx(periods[0.05], rel=1e-4)
+    if name == "van der pol mu=1":
+        # Reference period of the mu = 1 limit cycle: 6.663287 (the standard numerical
+        # value); measured 6.66335 at dt = 0.37 and 6.66329 at dt = 0.05.
+        assert periods[0.05] == pytest.approx(6.66329, rel=1e-4)
+
+
+def _standardised(x):
+    return (x - x.mean()) / x.std()
+
+
+def test_small_amplitude_chaos_on_a_periodic_carrier_is_not_periodic():
+    # Period-4 carrier (logistic r = 3.5) plus 2 % of its std of logistic r = 4 chaos: the
+    # recurrence mismatch at the period is 0.02, under the old fixed 3 % tolerance, so the
+    # old classifier called it periodic. Its residual after the period is deterministic
+    # (nearest-neighbour prediction ratio measured 0.13 < 0.7), so no period is accepted;
+    # the 0-1 test (K ~ 0.05) would say regular, but all lines are harmonics of one
+    # fundamental, so it is not quasi-periodic either: unresolved.
+    carrier = systems.logistic(3.5, N_MAP)
+    amplitude = 0.02 * np.std(carrier)
+    chaos = _standardised(systems.logistic(4.0, N_MAP, x0=0.123))
+    contaminated = classify_series(carrier + amplitude * chaos, 1.0)
+    assert contaminated.label == "unresolved", contaminated.reason
+    assert contaminated.recurrence_mismatch == pytest.approx(0.02, rel=0.05)
+    assert contaminated.residual_predictability < 0.3
+    # The same carrier with 2 % Gaussian noise is periodic: its residual is white (ratio 1).
+    noise = np.random.default_rng(1).standard_normal(N_MAP)
+    noisy = classify_series(carrier + amplitude * noise, 1.0)
+    assert noisy.label == "periodic" and noisy.period_points == 4
+    assert noisy.residual_predictability > 0.9
+    # Hénon chaos at 2 % likewise (2-D map: the embedding of dimension 2 predicts it).
+    henon = _standardised(systems.henon(N_MAP))
+    assert classify_series(carrier + amplitude * henon, 1.0).label == "unresolved"
+
+
+def test_small_amplitude_chaos_on_a_limit_cycle_fails_the_harmonic_test(suite):
+    # The unforced van der Pol cycle (dt = 0.05) plus 2 % chaos: every line is still a
+    # harmonic, but the broadband rest is predictable, so the harmonic test refuses it.
+    x, dt, _, _ = suite["van der pol mu=1 dt=0.05"]
+    chaos = _standardised(systems.logistic(4.0, x.size, x0=0.123))
+    result = classify_series(x + 0.02 * np.std(x) * chaos, dt)
+    assert result.label != "periodic", result.reason
+    assert result.broadband_predictability < 0.7
+
+
+def test_quasi_periodic_forced_oscillator_without_its_forcing_period(suite):
+    # Forced van der Pol at w = sqrt 2 given no forcing period: its near-returns leave a
+    # smooth residual (0.08 of the std, prediction ratio 0.01) and its lines are not one
+    # harmonic family, so it is quasi-periodic, not periodic (the old classifier found a
+    # "period" of 12 forcing periods here).
+    x, dt, _, _ = suite["van der pol w=sqrt2"]
+    result = classify_series(x, dt)
+    assert result.label == "quasi-periodic", result.reason
+    assert result.n_harmonics_matched < result.n_harmonic_lines
 
 
 def _first_two(a, b):
@@ -268,6 +339,11 @@ def test_lyapunov_exponent_combines_with_the_data(suite):
     # Agreement keeps the verdict: Ueda with its measured exponent stays chaotic.
     result = classify_series(ueda, dt, forcing_period=period, lyapunov_exponent=0.10)
     assert result.label == "chaotic" and result.lyapunov_exponent == 0.10
+    # With an interval: 0.10 +- 0.02 excludes 0 (chaotic); 0.10 +- 0.2 does not, so the
+    # exponent no longer supports chaos and the verdict is withheld.
+    assert classify_series(ueda, dt, period, 0.10, lyapunov_ci_halfwidth=0.02).label == "chaotic"
+    wide = classify_series(ueda, dt, period, 0.10, lyapunov_ci_halfwidth=0.2)
+    assert wide.label == "unresolved" and "not above" in wide.reason
     # Disagreement gives "unresolved", never a forced guess.
     assert classify_series(ueda, dt, period, lyapunov_exponent=0.0).label == "unresolved"
     vdp, dt, period, _ = suite["van der pol w=1"]

@@ -1,64 +1,118 @@
 """Response classification: periodic, quasi-periodic, chaotic, or unresolved, with evidence.
 
-Evidence
---------
-- **Periodicity** (tested first). With ``forcing_period`` and at least 16 forcing periods
-  the series is sampled once per period (stroboscopic section); otherwise the series
-  itself is used at integer lags. The normalised recurrence mismatch
-  ``e(L) = rms(x[j+L] - x[j]) / (sqrt(2) std(x))`` is 0 for an exact period L and 1 for
-  uncorrelated samples (``std`` is always that of the full series, so a constant section
-  is not inflated by its own tiny spread). A period p is accepted when
-  ``max(e(p), e(2p), e(3p)) < 0.03``: 0.03 is three times the mismatch that 1 % additive
-  noise causes (0.01), and demanding it at three multiples rejects the near-recurrences
-  of a quasi-periodic orbit, whose mismatch grows like k e(p) with the multiple k. Periods
-  up to 32 section points / map iterates are searched (longer "periods" of a finite
-  record are indistinguishable from quasi-periodicity). For a smooth (oversampled) series
-  (``e(1) < 0.25``) lags start after the series has decorrelated (``e > 0.5``), go up to a
-  quarter of the record, and the minimum between integer lags is refined by a parabola
-  through ``e^2`` (exact for a smooth signal, whose ``e^2`` is quadratic near a return).
-  Periodicity comes first because the 0-1 test misbehaves on constant or periodic
-  stroboscopic series (its translation variables degenerate).
-- **0-1 test for chaos** (Gottwald & Melbourne 2004, modified mean-square displacement of
-  2009), see :func:`zero_one_test`, applied after the oversampling guard: while
-  ``(max - min) / mean|dx| > 10`` every second sample is dropped, because oversampled
-  chaos looks locally smooth and the test then calls it regular. ``K >= 0.8`` indicates
-  chaos, ``K <= 0.2`` regular motion; in between the test is inconclusive. These are the
-  usual margins around the ideal values 1 and 0: at N of a few thousand samples regular
-  series give K below ~0.1 and chaotic ones above ~0.9. At least 1000 samples are needed
-  after the guard.
-- **Spectral lines** (Hann periodogram of the series): ``line_fraction``, the fraction of
-  the (mean-removed) power within +-3 bins (the Hann main lobe plus leakage) of the 32
-  strongest peaks. Quasi-periodic motion is a few incommensurate lines and their
-  combinations, so regular-but-not-periodic motion must have ``line_fraction >= 0.9``
-  to be called quasi-periodic. Conversely a chaotic verdict from the 0-1 test is refused
-  when ``line_fraction >= 0.995``: a spectrum with 99.5 % of its power in 32 lines is
-  not broadband, and a small amount of noise on a quasi-periodic series is known to raise
-  K. Spectral entropy and line count are reported as evidence.
-- **Largest Lyapunov exponent**, when given (e.g. from :func:`largest_lyapunov` on the
-  model): ``lambda > threshold`` supports chaos, ``lambda <= threshold`` regular motion.
-  The default threshold is ``0.02 / T_ref`` with ``T_ref`` the forcing period, or else
-  the sampling interval after the oversampling guard: a finite-time estimate of a zero or
-  negative exponent fluctuates by O(1 / record length), while chaos that matters
-  separates twins by more than 2 % per reference time.
+Two entry points, both "gather evidence, then apply pure rules":
 
-Decision rules (in order)
+- :func:`classify_series` (``values, dt, forcing_period=None, lyapunov_exponent=None,
+  lyapunov_threshold=None, lyapunov_ci_halfwidth=None``): any scalar series, data only
+  (the public validation suite) -> :func:`gather_series_evidence` -> :func:`decide`.
+- :func:`classify_model` (``section, section_tolerance, lyapunov_exponent,
+  lyapunov_ci_halfwidth, floquet_multiplier, series, dt, forcing_period, n_cycles``): a
+  model trajectory -> :func:`gather_model_evidence` -> :func:`decide_model`.
+
+Modules, one per method: :mod:`.zero_one` (0-1 test, oversampling guard),
+:mod:`.lyapunov` (data-only two-trajectory exponent), :mod:`.periodicity` (series periods
+against the noise floor, model sections against solver precision), :mod:`.spectral`
+(lines, harmonic family), :mod:`.rules` (labels, evidence records, the rules),
+:mod:`.evidence` (the entry points). Every threshold is a named constant documented with
+its reason in its module.
+
+Evidence of a data series
 -------------------------
-1. Non-finite or fewer than 256 samples: ``unresolved``.
-2. Constant series: ``periodic`` (an equilibrium / fixed point).
-3. Period found: ``periodic``, unless the Lyapunov exponent says chaos (``unresolved``).
-4. Fewer than 1000 samples after the guard, or 0.2 < K < 0.8: ``unresolved``.
-5. K >= 0.8: ``chaotic`` if the spectrum is not a pure line spectrum and the Lyapunov
-   exponent (if given) is positive; otherwise ``unresolved``.
-6. K <= 0.2: ``quasi-periodic`` if ``line_fraction >= 0.9`` and the Lyapunov exponent
-   (if given) is not positive; otherwise ``unresolved``.
+- **Periodicity** (first: the 0-1 test misbehaves on constant or periodic stroboscopic
+  series). With ``forcing_period`` and >= 16 forcing periods the series is sampled once
+  per period (exact samples, or a cubic spline when the period is not a whole number of
+  samples); otherwise the series itself, at integer lags 1..32 (maps, coarse sampling) or,
+  for a smooth series (e(1) < 0.25), at its first 8 recurrence minima after it has
+  decorrelated (e >= 0.5) with mismatch e <= 0.1, up to a quarter of the record. A lag p
+  is a period when the *residual after it* (the series minus its mean profile over p,
+  rms over the series' std) is <= 1e-4 (resolution: clean suite series leave <= 1e-5),
+  or is <= 0.1 and noise: the nearest-neighbour prediction of each residual sample from
+  its delay vector (dimensions 1, 2, 3, the best counts) leaves >= 0.7 of the error of an
+  independent draw. White noise gives 0.94-1.01; the 2 % logistic and Hénon components of
+  the tests give 0.12-0.13, smooth deviations (near-returns of a quasi-periodic orbit)
+  0.01, a limit cycle's phase slip at an integer lag 0.00-0.47 (noisy). So 1 % noise on a
+  periodic series is periodic and 2 % of logistic chaos on it is not, although both leave
+  a 0.01-0.02 mismatch (the former fixed 3 % tolerance accepted both).
+- **Harmonic family** (no forcing period, no integer period): a limit cycle sampled at a
+  rate incommensurate with its period recurs at no integer lag, but all its spectral lines
+  are harmonics k f0 of one fundamental, folded by the sampling. Lines: Blackman-Harris
+  periodogram peaks above 1e-8 of the strongest (12 dB over the window's -92 dB
+  sidelobes) and 100x the median bin (noise exceeds that with probability e^-69), above
+  the DC lobe, located by a log-parabola. The fundamental is the strongest line / j,
+  j = 1..3; lines match harmonics k <= 50 within 0.5 bin, the fundamental refitted by
+  least squares on every match. Periodic (period 1 / f0 in time units) when every line is
+  matched and the power outside the harmonics' main lobes is <= 1 % of the total and
+  either <= 1e-6 (resolution) or unpredictable (the same 0.7 noise test on that
+  residual). Two incommensurate fundamentals leave an unmatched line and do not pass.
+- **0-1 test for chaos** (Gottwald & Melbourne 2004/2009, modified mean-square
+  displacement, median over 100 random c in (pi/5, 4pi/5), at most the last 20 000 samples),
+  after the oversampling guard: while (max - min) / mean|dx| > 10 every second sample is
+  dropped, because oversampled chaos looks locally smooth and the test then calls it
+  regular. K >= 0.8 chaotic, K <= 0.2 regular (margins around the ideal 1 and 0; at a few
+  thousand samples regular series give |K| < 0.05, chaotic ones > 0.95). Needs >= 1000
+  samples after the guard. Not run once a period is found.
+- **Spectral lines** (Hann periodogram): ``line_fraction`` = power within +-3 bins of the
+  32 strongest peaks; spectral entropy and line count as evidence.
+- **Largest Lyapunov exponent**, when given, with its confidence half-width when given:
+  *positive* when the interval lies above 0 and the exponent above the threshold
+  0.02 / T_ref (T_ref the forcing period, else the guarded sampling interval: a finite-time
+  estimate of 0 fluctuates by O(1 / record), chaos that matters separates by > 2 % per
+  reference time), *negative* symmetrically, else *zero*. Data-only, an exponent without
+  an interval is compared with the threshold alone (half-width 0).
 
-Limitations: the 0-1 test, like any data-only test, cannot tell measurement noise on an
-equilibrium from chaos; a Lyapunov exponent from the model resolves that case. Without
-``forcing_period`` a smooth quasi-periodic series whose second frequency carries only a few
-per cent of the amplitude can recur within the 3 % tolerance after some cycles and is then
-called periodic (forced van der Pol at w = sqrt 2 without its forcing period: a period of
-12 forcing periods at mismatch 0.007); give the forcing period for forced systems, so that
-the stroboscopic section decides.
+Rules for a data series (:func:`decide`, in order)
+--------------------------------------------------
+1. Non-finite, not 1-D, or fewer than 256 samples: ``unresolved``.
+2. Constant (std <= 1e-12 of the largest magnitude): ``periodic`` (an equilibrium).
+3. A period (section, integer lag or harmonic family): ``periodic`` with the period in
+   time units, unless the exponent is positive (``unresolved``).
+4. Fewer than 1000 samples after the guard: ``unresolved``.
+5. K >= 0.8: ``chaotic``, unless >= 99.5 % of the power is in 32 lines (not broadband; a
+   little noise on a quasi-periodic series raises K) or the exponent is zero/negative
+   (``unresolved``).
+6. K <= 0.2: ``quasi-periodic`` if >= 90 % of the power is in lines, the lines are *not*
+   all harmonics of one fundamental (one period plus a structured residual is
+   small-amplitude dynamics beyond the period, not two frequencies) and the exponent is
+   not positive or negative; otherwise ``unresolved``.
+7. 0.2 < K < 0.8: ``unresolved``.
+
+Rules for a model trajectory (:func:`decide_model`, in order)
+-------------------------------------------------------------
+Evidence: the stroboscopic section (state at each gait-cycle start) judged against the
+solver's precision, ``section_tolerance`` per component (e.g. :func:`section_tolerance`
+= 100 (atol + rtol |s|), factor reasoned there); its period p is the smallest p <= 8 with
+|s_{n+p} - s_n| <= tol for every component and every pair in the last max(2p, 4) points
+(at least 2p points). Its contraction is the geometric mean of the last 3 ratios of
+successive differences (in tolerance units) when all are < 1. lambda_1 +- half-width
+[1/s] from the tangent-linear equations: a class rests on it only where the interval
+excludes 0 (positive/negative as above with T_ref the gait period; without an interval
+it is never positive or negative). |mu_max| of the monodromy matrix is reported (stable
+when < 1). The data-only evidence of ``series`` supplies the 0-1 test K and the lines.
+
+1. Section repeats with period p: ``periodic``, "periodic, period p gait cycle(s),
+   |mu_max| = ..., lambda_1 = ... +- ... 1/s"; ``unresolved`` if lambda_1 is positive.
+2. Fewer than 2 section points: with a forcing period ``unresolved``, "transient: the
+   first gait cycle, lambda_1 = ...; run solver.cycles=N", N = max(2, ln(1e-4) /
+   (lambda_1 T)) + 4 when lambda_1 is negative (a start-up offset of the order of the
+   clearance must decay 1e-4 to reach the section tolerance, then fill the 4-point
+   window), else 8. Unforced gait: the data-only rules on ``series`` with lambda_1.
+3. Not repeating, contracting, lambda_1 negative: ``unresolved``, "transient: n cycles,
+   converging at lambda_1 = ... (contraction q per cycle); run solver.cycles >= N", with
+   N = n + ceil(ln(d) / -ln(q)) + 4, d the last difference in tolerance units.
+4. lambda_1 positive (and the section not periodic): ``chaotic`` if the 0-1 test on the
+   observable agrees (K >= 0.8), else ``unresolved``.
+5. lambda_1 zero (interval includes 0, or |lambda_1| <= 0.02 / T): ``quasi-periodic`` if
+   K <= 0.2 and >= 90 % of the power is in lines, else ``unresolved`` with both values.
+6. Anything else (lambda_1 negative without contraction, not computed, or without an
+   interval while large): ``unresolved`` with the disagreement stated.
+
+Every reason gives thresholds with units and says "not computed", never "nan".
+
+Limitations: a data-only test cannot tell measurement noise on an equilibrium from chaos,
+nor a deviation below 1e-4 of the signal (1e-3 for the harmonic family) from resolution;
+white noise above 10 % of the signal hides a period (``unresolved``). Phase-coherent chaos
+whose broadband part is below 1 % of the power and whose lines are all harmonics would
+reach the noise test of the harmonic family, which then decides.
 """
 
 from hipstudy.analysis.classify.evidence import (

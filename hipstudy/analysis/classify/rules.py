@@ -396,7 +396,9 @@ def decide_model(evidence: ModelEvidence) -> Classification:
         )
         if sign == "positive":
             return _result(
-                "unresolved", f"{where}, but {lam} is above 0 and {small}.", s, e,
+                "unresolved",
+                f"{where}, but {lam} is above 0 (|λ₁| > {small}): the evidence disagrees.",
+                s, e,
                 period=period_time, period_points=e.section_period, period_source="section",
             )
         return _result(
@@ -482,12 +484,10 @@ def decide_model(evidence: ModelEvidence) -> Classification:
             f"contract geometrically; run more than {_cycles_word(e.n_cycles)}.",
             s, e,
         )
-    return _result(
-        "unresolved",
-        f"{lam.replace('not computed', 'not computed or without interval')}, {no_repeat}, "
-        f"{k_text}: no class rests on this evidence.",
-        s, e,
+    missing = "no class rests on λ₁ without its interval" if sign == "no interval" else (
+        "the section alone cannot tell chaos from quasi-periodicity"
     )
+    return _result("unresolved", f"{lam}, {no_repeat}, {k_text}: {missing}.", s, e)
 
 
 def _with_lyapunov(

@@ -57,7 +57,7 @@ def test_section_period_finds_periods_1_2_3(period):
     assert section_period(section, _tolerance(section)) == period
     # Fewer than 2p points cannot show a period p (not every phase compared).
     short = section[: 2 * period - 1]
-    assert section_period(short, _tolerance(short)) == (0 if period > 1 else 0)
+    assert section_period(short, _tolerance(short)) == 0
 
 
 def test_section_period_against_solver_precision():
@@ -150,6 +150,13 @@ RULE_TABLE = [
         lambda: _model(RANDOM_SECTION, 0.01, 0.05, series=CHAOTIC_SERIES),
         "unresolved",
         "is compatible with 0",
+    ),
+    (
+        "lambda CI straddling 0, lines of one period",
+        lambda: _model(RANDOM_SECTION, 0.01, 0.05, series=systems.logistic(3.5, 5000)
+                       + 0.002 * systems.logistic(4.0, 5000, x0=0.123)),
+        "unresolved",
+        "harmonics of one fundamental: not two frequencies",
     ),
     (
         "NaN lambda",

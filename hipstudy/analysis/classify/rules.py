@@ -337,7 +337,7 @@ def decide(evidence: SeriesEvidence) -> Classification:
                 "spectral lines.",
                 e,
             )
-        if math.isfinite(e.fundamental_frequency) and e.n_harmonics_matched == e.n_harmonic_lines:
+        if _one_harmonic_family(e):
             return _result(
                 "unresolved",
                 f"{no_period}, 0-1 test K = {k:.2f} says regular, but all {e.n_harmonic_lines} "
@@ -462,6 +462,15 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     # 5. Quasi-periodic: lambda_1 zero or small, regular 0-1 test, line spectrum.
     if sign == "zero":
         lines = s.line_fraction if s is not None else float("nan")
+        one_family = s is not None and _one_harmonic_family(s)
+        if k <= K_REGULAR and lines >= QUASI_PERIODIC_LINE_FRACTION and one_family:
+            return _result(
+                "unresolved",
+                f"{no_repeat} and {lam} is compatible with 0, {k_text} says regular, but all "
+                f"{s.n_harmonic_lines} spectral line(s) are harmonics of one fundamental: not "
+                "two frequencies.",
+                s, e,
+            )
         if k <= K_REGULAR and lines >= QUASI_PERIODIC_LINE_FRACTION:
             return _result(
                 "quasi-periodic",
@@ -488,6 +497,13 @@ def decide_model(evidence: ModelEvidence) -> Classification:
         "the section alone cannot tell chaos from quasi-periodicity"
     )
     return _result("unresolved", f"{lam}, {no_repeat}, {k_text}: {missing}.", s, e)
+
+
+def _one_harmonic_family(s: SeriesEvidence) -> bool:
+    """All significant lines are harmonics of one fundamental."""
+    return bool(
+        math.isfinite(s.fundamental_frequency) and s.n_harmonics_matched == s.n_harmonic_lines
+    )
 
 
 def _with_lyapunov(

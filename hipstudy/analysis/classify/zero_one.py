@@ -7,12 +7,21 @@ import scipy.fft
 from numba import njit
 
 MIN_ZERO_ONE_SAMPLES = 1000
+"""Fewest samples (after the guard) the 0-1 test is run on: with N/10 lags of the
+mean-square displacement below ~100 its correlation with n is not settled."""
 MAX_ZERO_ONE_SAMPLES = 20_000
 """The 0-1 test uses at most the last 20 000 samples after the guard: K has converged by
 then (Gottwald & Melbourne use N of 1e3 to 1e4) and it keeps 100 FFTs cheap."""
 OVERSAMPLING_RATIO = 10.0
+"""The guard halves the sampling while (max - min) / mean|dx| > 10: above it consecutive
+samples move by less than a tenth of the range, locally smooth, and the test reads
+oversampled chaos as regular (SPEC section 4)."""
 K_CHAOS = 0.8
+"""K >= 0.8 is chaotic: the usual margin below the ideal 1 (chaotic suite series give
+0.987-0.998)."""
 K_REGULAR = 0.2
+"""K <= 0.2 is regular: the usual margin above the ideal 0 (regular suite series give
+|K| <= 0.033)."""
 
 
 def oversampling_guard(

@@ -159,6 +159,12 @@ RULE_TABLE = [
         "harmonics of one fundamental: not two frequencies",
     ),
     (
+        "contracting section, lambda compatible with 0",
+        lambda: _model(_converging(5, contraction=0.99), -0.001, 0.01, series=REGULAR_SERIES),
+        "unresolved",
+        "but it contracts (0.99 per cycle)",
+    ),
+    (
         "NaN lambda",
         lambda: _model(RANDOM_SECTION, float("nan"), float("nan"), series=CHAOTIC_SERIES),
         "unresolved",

@@ -101,8 +101,10 @@ when < 1). The data-only evidence of ``series`` supplies the 0-1 test K and the 
    N = n + ceil(ln(d) / -ln(q)) + 4, d the last difference in tolerance units.
 4. lambda_1 positive (and the section not periodic): ``chaotic`` if the 0-1 test on the
    observable agrees (K >= 0.8), else ``unresolved``.
-5. lambda_1 zero (interval includes 0, or |lambda_1| <= 0.02 / T): ``quasi-periodic`` if
-   K <= 0.2 and >= 90 % of the power is in lines, else ``unresolved`` with both values.
+5. lambda_1 zero (interval includes 0, or |lambda_1| <= 0.02 / T): ``unresolved`` if the
+   section still contracts (a slow transient); ``quasi-periodic`` if K <= 0.2, >= 90 % of
+   the power is in lines and the lines are not all harmonics of one fundamental; else
+   ``unresolved`` with the values.
 6. Anything else (lambda_1 negative without contraction, not computed, or without an
    interval while large): ``unresolved`` with the disagreement stated.
 

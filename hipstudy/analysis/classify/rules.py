@@ -282,17 +282,25 @@ def decide(evidence: SeriesEvidence) -> Classification:
                 f"all {e.n_harmonic_lines} spectral line(s) are harmonics (highest "
                 f"{e.highest_harmonic}, folded) of f0 = {e.fundamental_frequency:.6g} and "
                 f"{e.broadband_fraction:.1e} <= {MAX_BROADBAND_FRACTION} of the power is "
-                f"broadband: period {e.period:.6g}"
+                f"broadband"
+                + (
+                    f" and unpredictable (prediction ratio {e.broadband_predictability:.2f})"
+                    if math.isfinite(e.broadband_predictability)
+                    else ""
+                )
+                + f": period {e.period:.6g} time units"
             )
         else:
             what = "stroboscopic section" if e.stroboscopic else "series"
+            unit = "forcing period(s)" if e.stroboscopic else "sample(s)"
             noise = (
                 "at the resolution of the data"
                 if not math.isfinite(e.residual_predictability)
                 else f"noise-like (prediction ratio {e.residual_predictability:.2f})"
             )
             where = (
-                f"the {what} repeats with period {e.period_points}, residual "
+                f"the {what} repeats with period {e.period_points} {unit} "
+                f"({e.period:.6g} time units), residual "
                 f"{e.recurrence_mismatch:.2g} of the std, {noise}"
             )
         if sign == "positive":
@@ -461,6 +469,14 @@ def decide_model(evidence: ModelEvidence) -> Classification:
         )
     # 5. Quasi-periodic: lambda_1 zero or small, regular 0-1 test, line spectrum.
     if sign == "zero":
+        if math.isfinite(e.section_contraction):
+            return _result(
+                "unresolved",
+                f"{no_repeat} but it contracts ({e.section_contraction:.2g} per cycle) while "
+                f"{lam} is compatible with 0: a slow transient or a weak exponent; run more "
+                f"than {_cycles_word(e.n_cycles)}.",
+                s, e,
+            )
         lines = s.line_fraction if s is not None else float("nan")
         one_family = s is not None and _one_harmonic_family(s)
         if k <= K_REGULAR and lines >= QUASI_PERIODIC_LINE_FRACTION and one_family:

@@ -3,9 +3,11 @@ and the periodic / quasi-periodic / chaotic classifier."""
 
 from hipstudy.analysis.classify import (
     Classification,
+    classify_model,
     classify_series,
     largest_lyapunov,
     oversampling_guard,
+    section_tolerance,
     zero_one_test,
 )
 from hipstudy.analysis.contact import contact_statistics
@@ -27,12 +29,14 @@ __all__ = [
     "Classification",
     "ClearanceTrajectory",
     "SqueakSpectrum",
+    "classify_model",
     "classify_series",
     "contact_statistics",
     "largest_lyapunov",
     "oversampling_guard",
     "phase_portraits",
     "resample_uniform",
+    "section_tolerance",
     "squeak_spectrogram",
     "squeak_spectrum",
     "stick_intervals",

@@ -8,3 +8,5 @@ address: ???
 batch_size: null
 # Start that scheduler with DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0 so a case
 # that kills its worker does not take a case queued behind it down too (see README).
+# Give up (unfinished cases recorded failed, exit 1) after this long with no worker left [s].
+no_workers_timeout_s: 60

@@ -8,3 +8,5 @@ dashboard_address: ":8787"
 allowed_failures: 3
 # Cases per dask task; null: cases estimated under 50 ms are grouped into ~50 ms tasks.
 batch_size: null
+# Give up (unfinished cases recorded failed, exit 1) after this long with no worker left [s].
+no_workers_timeout_s: 60

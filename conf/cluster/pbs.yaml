@@ -25,3 +25,5 @@ job_script_prologue: []
 # the workers listen on (e.g. ib0), null: the default route.
 local_directory: null
 interface: null
+# Give up (unfinished cases recorded failed, exit 1) after this long with no worker left [s].
+no_workers_timeout_s: 60

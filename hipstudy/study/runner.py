@@ -78,6 +78,9 @@ JOB_KEYS = ("cores", "processes", "memory", "walltime", "queue", "account",
             "job_extra_directives", "job_script_prologue", "local_directory", "interface")
 WORKER_PRELOAD = ["--preload", "hipstudy.study.preload"]
 JOB_START_TIMEOUT_S = 3600.0
+NO_WORKERS_TIMEOUT_S = 60.0
+"""Default ``cluster.no_workers_timeout_s``: how long a study waits with no worker left."""
+POLL_S = 0.02
 
 
 @dataclass
@@ -348,7 +351,9 @@ def _lost(task: CaseTask, exc: BaseException) -> str:
 
 
 def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: RunSummary,
-             progress: bool, case_s: float) -> None:
+             progress: bool, case_s: float) -> str | None:
+    """Run ``tasks``, tallying into ``summary``; the give-up message if no worker was left
+    for ``cluster.no_workers_timeout_s`` (see :func:`_completed`), else None."""
     client.register_plugin(WarmUp(plan.probe_yaml, plan.analyse))
     size = batch_size(plan.cluster, case_s, len(tasks), len(client.nthreads()))
     summary.batch_size = size
@@ -366,8 +371,13 @@ def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: Ru
                             for i in range(0, len(tasks), size)])
     bar = tqdm(total=len(tasks), desc=plan.definition.name, unit="case", file=sys.stderr,
                disable=not progress, dynamic_ncols=True, mininterval=0.2)
+    patience = float(plan.cluster.get("no_workers_timeout_s") or NO_WORKERS_TIMEOUT_S)
+    gave_up = None
     with bar:
-        for future in futures:
+        for future in _completed(futures, client, patience):
+            if future is None:
+                gave_up = _give_up(plan, summary, batches, patience)
+                break
             batch = batches.pop(future)
             try:
                 results = future.result()
@@ -392,6 +402,50 @@ def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: Ru
             bar.set_postfix(ok=summary.ok, failed=summary.failed,
                             remaining=len(tasks) - summary.ok - summary.failed, refresh=False)
     summary.compute_s = time.perf_counter() - start
+    return gave_up
+
+
+def _completed(futures: as_completed, client: Client, patience_s: float) -> Iterator:
+    """The futures of ``futures`` as they finish, then ``None`` if no worker was left for
+    ``patience_s`` while some were unfinished (e.g. every batch job ended at its walltime or
+    was cancelled: dask would wait for new workers for ever)."""
+    alone_since = None
+    checked = 0.0
+    while not futures.is_empty():
+        if futures.has_ready():
+            yield next(futures)
+            continue
+        now = time.monotonic()
+        if now - checked >= min(1.0, patience_s / 4):
+            checked = now
+            if client.nthreads():
+                alone_since = None
+            elif alone_since is None:
+                alone_since = now
+            elif now - alone_since >= patience_s:
+                yield None
+                return
+        time.sleep(POLL_S)
+
+
+def _give_up(plan: StudyPlan, summary: RunSummary, batches: dict, patience_s: float) -> str:
+    """Record the unfinished cases of ``batches`` failed (those a worker committed before it
+    went stay ok) and return the one-line message."""
+    reason = (f"no workers for {patience_s:g} s (all left or were killed, e.g. the batch job "
+              "reached its walltime or was cancelled); giving up")
+    lost = 0
+    for future, batch in list(batches.items()):
+        future.cancel()
+        for task in batch:
+            if read_case_status(task.store, task.layout, task.index) == ("ok", task.run_id):
+                _tally(plan, summary, kept_result(task))
+                continue
+            record_failure(task, reason)
+            lost += 1
+            _tally(plan, summary, {"index": task.index, "case_id": task.case_id,
+                                   "status": "failed", "error": reason})
+    batches.clear()
+    return f"{reason}: {lost} unfinished case{'s' if lost != 1 else ''} recorded failed."
 
 
 def _tally(plan: StudyPlan, summary: RunSummary, result: dict) -> None:
@@ -471,9 +525,12 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
             _record_run(plan, record)
             state = "interrupted"
             try:
-                _execute(client, plan, _tasks(plan, layout, pending, run_id), summary,
-                         progress, case_s)
+                gave_up = _execute(client, plan, _tasks(plan, layout, pending, run_id),
+                                   summary, progress, case_s)
                 state = "done"
+                if gave_up:
+                    state = "no workers"
+                    echo(gave_up)
             finally:
                 _record_run(plan, {**record, "state": state, "finished_at": utc_now(),
                                    "ok": summary.ok, "failed": summary.failed,

@@ -97,8 +97,10 @@ def choose_comparisons(axes: Sequence[str], numeric_axes: Sequence[str]) -> list
     list of Comparison
         Line plots against every numeric axis (or strips per categorical axis when there
         is none), then class maps over up to :data:`MAX_CLASS_MAPS` axis pairs (one
-        single-axis map for a one-axis grid).
+        single-axis map for a one-axis grid); none for a single case.
     """
+    if not axes:
+        return []  # a single case: nothing to compare across
     chosen = [Comparison("lines", (a,)) for a in axes if a in numeric_axes]
     if not chosen:
         chosen = [Comparison("strips", (a,)) for a in axes]

@@ -169,8 +169,11 @@ def case_table(ds: xr.Dataset) -> pd.DataFrame:
         classifier's reason) and ``error``. Results of non-``ok`` cases are NaN.
     """
     axes = grid_axes(ds)
-    index = pd.MultiIndex.from_product([ds[a].values for a in axes], names=axes)
-    table = index.to_frame(index=False)
+    if axes:
+        index = pd.MultiIndex.from_product([ds[a].values for a in axes], names=axes)
+        table = index.to_frame(index=False)
+    else:  # a single case: one row, no swept columns
+        table = pd.DataFrame(index=pd.RangeIndex(1))
     status = np.array([_text(s) for s in _scalar_values(ds, "status", axes)], dtype=object)
     status[~np.isin(status, ("ok", "failed"))] = MISSING
     ok = status == "ok"

@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN = $(VENV)/bin
 
-.PHONY: run test test-slow lint bench paper clean
+.PHONY: run test test-slow test-system lint bench paper clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,13 @@ test: $(BIN)/.installed
 
 test-slow: $(BIN)/.installed
 	$(BIN)/python -m pytest -q -m slow
+
+# System tests (≈ 4 min): cluster=slurm on a one-node SLURM the tests start (needs root and
+# `apt-get install slurm-wlm munge`), the HTML report in headless Chromium (`chromium`).
+# Each is skipped, with the reason, where its programs are missing.
+test-system: $(BIN)/.installed
+	$(BIN)/python -m pytest -q -m "slurm or browser" tests/cluster/test_slurm.py \
+	    tests/report/test_browser.py
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check .

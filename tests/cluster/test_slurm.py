@@ -116,11 +116,14 @@ class Driver:
         return None
 
 
-def _throughput(ds) -> float:
-    """Cases per second from the per-case start and finish times in the store."""
+def _throughput(ds) -> str:
+    """Cases per second from the per-case start and finish times in the store (ISO
+    seconds: the span is rounded to whole seconds, so a range)."""
     start = [datetime.fromisoformat(str(s)) for s in ds.started_at.values.ravel()]
     end = [datetime.fromisoformat(str(s)) for s in ds.finished_at.values.ravel()]
-    return len(start) / (max(end) - min(start)).total_seconds()
+    span = (max(end) - min(start)).total_seconds()
+    fastest = f"{len(start) / span:.1f}" if span else "inf"
+    return f"{len(start) / (span + 1):.1f}-{fastest}"
 
 
 def test_demo_study_runs_in_a_slurm_job(slurm, tmp_path):
@@ -155,7 +158,7 @@ def test_demo_study_runs_in_a_slurm_job(slurm, tmp_path):
     np.testing.assert_array_equal(ds.max_penetration.values, ref.max_penetration.values)
     joined_at = driver.first(r"^dask dashboard:")
     print(f"\nSLURM job start latency (in squeue -> worker joined): "
-          f"{joined_at - submitted_at:.1f} s; {_throughput(ds):.1f} cases/s "
+          f"{joined_at - submitted_at:.1f} s; {_throughput(ds)} cases/s "
           f"({ds.status.size} cases x 0.02 s); driver {time.monotonic() - driver.start:.1f} s")
 
 

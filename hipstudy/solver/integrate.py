@@ -1,11 +1,13 @@
-"""The Python driver around the kernel: guards, counters and the sampled trajectory."""
+"""The Python driver around the kernel: guards, counters, the sampled trajectory, the
+stroboscopic section and the tangent-linear (Lyapunov, Floquet) results."""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import stats
 
 from hipstudy.config.case import Case
 from hipstudy.solver import kernel as k
@@ -42,9 +44,26 @@ class Integration:
     state : ndarray
         Final integrator state (resumable).
     lyapunov_exponent_per_s : float
-        Largest Lyapunov exponent [1/s] by the two-trajectory method (NaN if not asked).
+        Largest Lyapunov exponent λ₁ [1/s] from the tangent-linear equations (Benettin),
+        averaged over the renormalisation intervals after the transient (NaN if not asked).
+    lyapunov_ci_halfwidth_per_s : float
+        Half-width of its 95 % confidence interval [1/s] by batch means (Student t); NaN
+        with fewer than 2 batches.
+    lyapunov_exponents_per_s : ndarray (n_exponents,)
+        The leading exponents λ₁ ≥ λ₂ ≥ ... [1/s] (QR renormalisation).
     lyapunov_intervals : int
-        Renormalisation intervals averaged into it.
+        Renormalisation intervals averaged into them.
+    lyapunov_batches : int
+        Batches behind the confidence interval.
+    section_times_s : ndarray (n_section,)
+        Times t = nT of the stroboscopic section [s], oldest first, NaN-padded at the end.
+    section : ndarray (n_section, 4)
+        The state (x [m], y [m], vx [m/s], vy [m/s]) at those times, NaN-padded.
+    monodromy : ndarray (n_cycles, 5, 5)
+        Tangent map of the extended state (x, y, vx, vy, δ̇⁻) over each of the last gait
+        cycles, oldest first (columns: images of the unit perturbations).
+    monodromy_onsets : ndarray (n_cycles,) of int
+        Contact onsets during each of those cycles.
     """
 
     times_s: np.ndarray
@@ -58,7 +77,39 @@ class Integration:
     error: str
     state: np.ndarray
     lyapunov_exponent_per_s: float = np.nan
+    lyapunov_ci_halfwidth_per_s: float = np.nan
+    lyapunov_exponents_per_s: np.ndarray = field(default_factory=lambda: np.empty(0))
     lyapunov_intervals: int = 0
+    lyapunov_batches: int = 0
+    section_times_s: np.ndarray = field(default_factory=lambda: np.empty(0))
+    section: np.ndarray = field(default_factory=lambda: np.empty((0, 4)))
+    monodromy: np.ndarray = field(default_factory=lambda: np.empty((0, 5, 5)))
+    monodromy_onsets: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
+    gait_period_s: float = np.nan
+
+    def floquet_multiplier(self, period_cycles: int = 1) -> float:
+        """|μ_max| of the stroboscopic map over the last ``period_cycles`` gait cycles.
+
+        The monodromy matrix is the product of the last ``period_cycles`` per-cycle tangent
+        maps. δ̇⁻ is a state of that map only if a contact episode starts in it; without an
+        onset δ̇⁻ is a constant of the motion, its column gives the trivial multiplier 1, and
+        the (x, y, vx, vy) block is used. NaN if fewer cycles were kept.
+        """
+        if period_cycles < 1 or period_cycles > self.monodromy.shape[0]:
+            return np.nan
+        product = np.eye(k.N_TANGENT)
+        for m in self.monodromy[-period_cycles:]:
+            product = m @ product
+        if not np.all(np.isfinite(product)):
+            return np.nan
+        if self.monodromy_onsets[-period_cycles:].sum() == 0:
+            product = product[:4, :4]
+        return float(np.max(np.abs(np.linalg.eigvals(product))))
+
+    def floquet_exponent_per_s(self, period_cycles: int = 1) -> float:
+        """λ₁ = ln|μ_max| / (p T) [1/s] of :meth:`floquet_multiplier`."""
+        mu = self.floquet_multiplier(period_cycles)
+        return float(np.log(mu) / (period_cycles * self.gait_period_s)) if mu > 0 else np.nan
 
 
 def kernel_parameters(case: Case) -> np.ndarray:
@@ -97,9 +148,13 @@ class Stepper:
         Rows of the uniform output grid to fill (0: no output, e.g. a Lyapunov twin).
     tableau : Tableau
         The embedded Runge-Kutta pair.
+    n_tangent : int
+        Room for this many tangent vectors (:attr:`tangent`); ``n_active`` of them, the
+        leading rows, are integrated (0: the plain kernel).
     """
 
-    def __init__(self, case: Case, n_samples: int, tableau: Tableau = RKF45):
+    def __init__(self, case: Case, n_samples: int, tableau: Tableau = RKF45,
+                 n_tangent: int = 0):
         self.case = case
         self.params = kernel_parameters(case)
         self.profile = case.gait.kernel_arrays()
@@ -108,6 +163,13 @@ class Stepper:
         self.state = k.new_state(*case.initial_state, first_step_s=min(1e-7, case.max_step_s))
         self.counters = np.zeros(k.N_COUNTERS, dtype=np.int64)
         self.out = np.full((n_samples, k.N_CHANNELS), np.nan)
+        self.tangent = np.zeros((n_tangent, k.N_TANGENT))
+        self.n_active = 0
+        self.tangent_stages = np.zeros((tableau.stages, n_tangent, 4))
+        self.jacobian = np.zeros((tableau.stages, k.N_JACOBIAN))
+        self.control = np.zeros(k.N_TANGENT_CONTROL)
+        self.control[k.T_NEXT_RENORM] = np.inf
+        self.growth = np.zeros((0, 1))
         self.error = ""
         self.wall_time_s = 0.0
 
@@ -120,7 +182,9 @@ class Stepper:
                 budget = min(STEP_BUDGET, self.case.max_steps - spent)
                 status = k.advance(t_end_s, budget, self.params, *self.profile,
                                    *self.tableau, self.stages, self.state, self.counters,
-                                   self.out)
+                                   self.out, self.tangent[:self.n_active],
+                                   self.tangent_stages, self.jacobian, self.control,
+                                   self.growth)
                 if status == k.STATUS_DONE:
                     return True
                 if status != k.STATUS_BUDGET:
@@ -141,88 +205,191 @@ class Stepper:
 
 @dataclass(frozen=True)
 class LyapunovSettings:
-    """Two-trajectory (Benettin) estimate of the largest Lyapunov exponent.
+    """Tangent-linear Lyapunov exponents and Floquet multipliers of a case.
 
     Attributes
     ----------
     interval_s : float
-        Renormalisation interval [s].
-    perturbation_m : float
-        Initial separation of the twin's head centre [m] (split equally over x and y).
+        Renormalisation interval [s] (at the first accepted step at or after each multiple).
+    exponents : int
+        How many exponents (1 ... 4) to follow (QR renormalisation for more than one).
     transient_fraction : float
-        Leading fraction of the duration whose growth is not averaged (the twin's
-        separation first aligns with the most expanding direction).
+        Leading fraction of the duration not averaged, when the gait has no period or
+        fewer than 2 cycles are simulated; otherwise the first gait cycle is the transient.
+    batches : int
+        Batches of the confidence interval: equal time spans after the transient, or, for
+        several gait cycles, groups of whole cycles (as many as give at least this many
+        batches of equal length, each at least one cycle; batches of whole cycles are
+        alike, because the local growth rate follows the gait phase).
+    floquet_cycles : int
+        Keep the tangent maps of the last this many gait cycles (0: none), enough for
+        period-p multipliers up to p = ``floquet_cycles``.
     """
 
     interval_s: float
-    perturbation_m: float
+    exponents: int = 1
     transient_fraction: float = 0.1
+    batches: int = 10
+    floquet_cycles: int = 1
 
 
 LYAPUNOV_VELOCITY_SCALE_HZ = 1000.0
-"""Velocities enter the separation in units of clearance x 2π x this frequency [Hz], so a
-1 kHz vibration weighs its displacement and velocity alike (λ does not depend on it)."""
+"""The tangent norm measures positions in units of the clearance c and velocities in
+c x 2π x this frequency [Hz], so a 1 kHz vibration weighs its displacement and velocity
+alike (the exponents do not depend on it; only finite-time fluctuations do)."""
 
 
-def _separation(ref: np.ndarray, twin: np.ndarray, clearance_m: float) -> float:
-    v_scale = clearance_m * 2.0 * np.pi * LYAPUNOV_VELOCITY_SCALE_HZ
-    dq = (twin[[k.S_X, k.S_Y]] - ref[[k.S_X, k.S_Y]]) / clearance_m
-    dv = (twin[[k.S_VX, k.S_VY]] - ref[[k.S_VX, k.S_VY]]) / v_scale
-    return float(np.sqrt(np.sum(dq * dq) + np.sum(dv * dv)))
+def _cycle_stops(case: Case) -> tuple[float, np.ndarray]:
+    """The gait period [s] and the whole-cycle times t = nT in (0, end].
+
+    A profile that does not change in time (``constant``) has no period: NaN and none.
+    """
+    gait = case.gait
+    steady = np.all(gait.values == gait.values[:, :1]) and gait.omega_sine_rad_s == 0.0
+    if not gait.periodic or steady:
+        return np.nan, np.empty(0)
+    period = case.gait.period_s
+    n = int(np.floor(case.duration_s / period * (1.0 + 1e-12)))
+    return period, period * np.arange(1, n + 1)
 
 
-def _lyapunov_run(stepper: Stepper, case: Case, settings: LyapunovSettings,
-                  tableau: Tableau, deadline: float) -> tuple[bool, float, int]:
-    """Advance ``stepper`` to the end in lockstep with a perturbed twin; return λ [1/s]."""
-    twin = Stepper(case, 0, tableau)
-    offset = settings.perturbation_m / np.sqrt(2.0)
-    twin.state[k.S_X] += offset
-    twin.state[k.S_Y] -= offset if twin.state[k.S_Y] > 0 else -offset
-    d0 = _separation(stepper.state, twin.state, case.clearance_m)
-    transient_end = settings.transient_fraction * case.duration_s
-    growth, counted, twin_ok, t, interval = 0.0, 0, True, 0.0, 0
-    while t < case.duration_s:
-        interval += 1
-        t = min(interval * settings.interval_s, case.duration_s)
-        if not stepper.run_until(t, deadline):
-            return False, np.nan, 0
-        twin_ok = twin_ok and twin.run_until(t, deadline)
-        if not twin_ok:
-            continue
-        d = _separation(stepper.state, twin.state, case.clearance_m)
-        full = interval * settings.interval_s <= case.duration_s * (1.0 + 1e-12)
-        if d > 0.0 and t > transient_end and full:
-            growth += np.log(d / d0)
-            counted += 1
-        scale = d0 / d if d > 0.0 else 1.0
-        for i in (k.S_X, k.S_Y, k.S_VX, k.S_VY):
-            twin.state[i] = stepper.state[i] + (twin.state[i] - stepper.state[i]) * scale
-        if d == 0.0:
-            twin.state[k.S_X] += offset
-        twin.counters[k.C_STARTED] = 0  # the stored first stage is stale after the shift
-    wall = twin.wall_time_s
-    stepper.wall_time_s += wall
-    exponent = growth / (counted * settings.interval_s) if twin_ok and counted else np.nan
-    return True, exponent, counted
+def _start_tangent(stepper: Stepper, case: Case, settings: LyapunovSettings, rows: int) -> None:
+    n = settings.exponents
+    scale_q = case.clearance_m
+    scale_v = case.clearance_m * 2.0 * np.pi * LYAPUNOV_VELOCITY_SCALE_HZ
+    if n == 1:
+        # A generic direction: all of (x, y, vx, vy), unit norm.
+        stepper.tangent[0, :4] = 0.5 * np.array([scale_q, scale_q, scale_v, -scale_v])
+    else:
+        stepper.tangent[:n, :4] = np.diag([scale_q, scale_q, scale_v, scale_v])[:n]
+    stepper.n_active = n
+    stepper.growth = np.full((rows, 1 + n), np.nan)
+    stepper.control[:] = (settings.interval_s, settings.interval_s, 0.0, n, scale_q, scale_v)
+
+
+def lyapunov_statistics(times_s: np.ndarray, log_growth: np.ndarray, transient_s: float,
+                        batch_edges_s: np.ndarray) -> tuple[np.ndarray, float, int, int]:
+    """Exponents and the batch-means confidence half-width of λ₁ from the growth log.
+
+    Parameters
+    ----------
+    times_s : ndarray (n,)
+        Renormalisation times [s] (interval k runs from ``times_s[k-1]``, or 0, to
+        ``times_s[k]``).
+    log_growth : ndarray (n, n_exponents)
+        Log stretch of each vector over each interval.
+    transient_s : float
+        Intervals ending at or before this time [s] are not averaged.
+    batch_edges_s : ndarray (n_batches + 1,)
+        Batch boundaries [s]; an interval belongs to the batch its end time falls in.
+
+    Returns
+    -------
+    exponents_per_s : ndarray (n_exponents,)
+        Σ log stretch / Σ interval length over the intervals after the transient [1/s].
+    ci_halfwidth_per_s : float
+        t_{0.975, b-1} · s_b / √b over the b batch means of λ₁ [1/s] (NaN if b < 2).
+    intervals, batches : int
+        Intervals and batches used.
+    """
+    starts = np.concatenate([[0.0], times_s[:-1]])
+    lengths = times_s - starts
+    used = (times_s > transient_s * (1.0 + 1e-12)) & np.all(np.isfinite(log_growth), axis=1)
+    if not used.any():
+        return np.full(log_growth.shape[1], np.nan), np.nan, 0, 0
+    exponents = log_growth[used].sum(axis=0) / lengths[used].sum()
+    batch = np.searchsorted(batch_edges_s, times_s[used] * (1.0 - 1e-12)) - 1
+    means = []
+    for b in range(batch_edges_s.size - 1):
+        mine = batch == b
+        if mine.any():
+            means.append(log_growth[used][mine, 0].sum() / lengths[used][mine].sum())
+    nb = len(means)
+    half = np.nan
+    if nb >= 2:
+        half = float(stats.t.ppf(0.975, nb - 1) * np.std(means, ddof=1) / np.sqrt(nb))
+    return exponents, half, int(used.sum()), nb
+
+
+def _batch_edges(case: Case, settings: LyapunovSettings, cycle_times: np.ndarray
+                 ) -> tuple[float, np.ndarray]:
+    """Transient end [s] and batch boundaries [s] (see :class:`LyapunovSettings`)."""
+    if cycle_times.size >= 3:
+        remaining = cycle_times.size - 1
+        per_batch = max(1, remaining // settings.batches)
+        n_batches = remaining // per_batch
+        first = cycle_times.size - n_batches * per_batch - 1
+        edges = np.concatenate([[0.0], cycle_times])[first::per_batch]
+        return float(edges[0]), edges
+    transient = settings.transient_fraction * case.duration_s
+    return transient, np.linspace(transient, case.duration_s, settings.batches + 1)
 
 
 def integrate(case: Case, tableau: Tableau = RKF45,
-              lyapunov: LyapunovSettings | None = None) -> Integration:
+              lyapunov: LyapunovSettings | None = None,
+              section_cycles: int = 0) -> Integration:
     """Integrate ``case`` over its duration and sample it at ``case.sample_rate_hz``.
 
-    With ``lyapunov`` settings a perturbed twin runs in lockstep (no output) and the
-    largest Lyapunov exponent [1/s] is estimated by the two-trajectory method,
-    renormalising the twin's separation every ``interval_s``; this costs about one more
-    simulation without output.
+    Parameters
+    ----------
+    case : Case
+        The case.
+    tableau : Tableau
+        The embedded Runge-Kutta pair.
+    lyapunov : LyapunovSettings, optional
+        Also integrate the tangent-linear equations on the same steps: Lyapunov exponents
+        with a confidence interval and, with a periodic gait, the tangent maps of the last
+        gait cycles (Floquet multipliers). The sampled trajectory is unchanged by it.
+    section_cycles : int
+        Keep the stroboscopic section (x, y, vx, vy at t = nT) of the last this many gait
+        cycles, NaN-padded to this length (no section without a gait period).
+
+    Returns
+    -------
+    Integration
+        Samples, counters, status and the optional section, exponents and tangent maps.
     """
     n_samples = int(np.floor(case.duration_s * case.sample_rate_hz + 1e-9)) + 1
-    stepper = Stepper(case, n_samples, tableau)
+    period, cycle_times = _cycle_stops(case)
+    n_exponents = lyapunov.exponents if lyapunov else 0
+    floquet = min(lyapunov.floquet_cycles, cycle_times.size) if lyapunov else 0
+    n_monodromy = k.N_TANGENT if floquet else 0
+    stepper = Stepper(case, n_samples, tableau, n_tangent=n_exponents + n_monodromy)
+    if lyapunov:
+        rows = int(np.ceil(case.duration_s / lyapunov.interval_s)) + 2
+        _start_tangent(stepper, case, lyapunov, rows)
     deadline = time.perf_counter() + case.wall_time_limit_s
-    exponent, intervals = np.nan, 0
-    if lyapunov is None:
-        ok = stepper.run_until(case.duration_s, deadline)
-    else:
-        ok, exponent, intervals = _lyapunov_run(stepper, case, lyapunov, tableau, deadline)
+    section = np.full((section_cycles, 4), np.nan)
+    section_times = np.full(section_cycles, np.nan)
+    monodromy = np.full((floquet, k.N_TANGENT, k.N_TANGENT), np.nan)
+    onsets = np.zeros(floquet, dtype=int)
+    block = slice(n_exponents, n_exponents + n_monodromy)
+    ok = True
+    for n, t_stop in enumerate(np.append(cycle_times, case.duration_s)):
+        cycles_left = cycle_times.size - n  # cycles from here to the last whole cycle
+        if 0 < cycles_left <= floquet:
+            stepper.tangent[block] = np.eye(k.N_TANGENT)
+            stepper.n_active = n_exponents + n_monodromy
+            impacts_before = int(stepper.counters[k.C_IMPACTS])
+        if not stepper.run_until(float(t_stop), deadline):
+            ok = False
+            break
+        if 0 < cycles_left <= floquet:
+            slot = floquet - cycles_left
+            monodromy[slot] = stepper.tangent[block].T
+            onsets[slot] = int(stepper.counters[k.C_IMPACTS]) - impacts_before
+        slot = n - max(0, cycle_times.size - section_cycles)
+        if n < cycle_times.size and slot >= 0:
+            section[slot] = stepper.state[[k.S_X, k.S_Y, k.S_VX, k.S_VY]]
+            section_times[slot] = stepper.state[k.S_TIME]
+    exponents, half, intervals, batches = np.empty(0), np.nan, 0, 0
+    if lyapunov:
+        rows = int(stepper.control[k.T_ROW])
+        transient, edges = _batch_edges(case, lyapunov, cycle_times)
+        exponents, half, intervals, batches = lyapunov_statistics(
+            stepper.growth[:rows, 0], stepper.growth[:rows, 1:], transient, edges)
+        if not ok:
+            exponents, half = np.full(n_exponents, np.nan), np.nan
     c = stepper.counters
     return Integration(
         times_s=np.arange(n_samples) / case.sample_rate_hz,
@@ -235,6 +402,14 @@ def integrate(case: Case, tableau: Tableau = RKF45,
         status="ok" if ok else "failed",
         error=stepper.error,
         state=stepper.state.copy(),
-        lyapunov_exponent_per_s=exponent,
+        lyapunov_exponent_per_s=float(exponents[0]) if exponents.size else np.nan,
+        lyapunov_ci_halfwidth_per_s=half,
+        lyapunov_exponents_per_s=exponents,
         lyapunov_intervals=intervals,
+        lyapunov_batches=batches,
+        section_times_s=section_times,
+        section=section,
+        monodromy=monodromy,
+        monodromy_onsets=onsets,
+        gait_period_s=period,
     )

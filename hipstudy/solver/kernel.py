@@ -30,8 +30,8 @@ import math
 import numpy as np
 from numba import njit
 
-from hipstudy.physics.contact import normal_force
-from hipstudy.physics.friction import friction_coefficient
+from hipstudy.physics.contact import normal_force, normal_force_gradient
+from hipstudy.physics.friction import friction_coefficient, friction_coefficient_slope
 from hipstudy.physics.gait import profile_at
 
 # Indices into the float64 parameter vector.
@@ -85,6 +85,19 @@ CHANNELS = (
 )
 N_CHANNELS = len(CHANNELS)
 
+# Tangent-linear extension (see :func:`advance`): a tangent vector has the components
+# (x, y, vx, vy, δ̇⁻) of the extended state; a Jacobian row block is ∂(ẍ, ÿ)/∂(extended state).
+N_TANGENT = 5
+N_JACOBIAN = 10  # ∂ẍ/∂(x, y, vx, vy, δ̇⁻), then ∂ÿ/∂(...)
+# Indices into the float64 tangent control vector.
+T_NEXT_RENORM = 0  # time of the next renormalisation [s]
+T_INTERVAL = 1  # renormalisation interval [s]
+T_ROW = 2  # next row of the growth log
+T_RENORMALISED = 3  # how many leading tangent vectors are orthonormalised (Benettin)
+T_SCALE_POSITION = 4  # position scale of the tangent norm [m]
+T_SCALE_VELOCITY = 5  # velocity scale of the tangent norm [m/s]
+N_TANGENT_CONTROL = 6
+
 # Status codes returned by :func:`advance`.
 STATUS_DONE = 0
 STATUS_BUDGET = 1
@@ -133,6 +146,65 @@ def right_hand_side(t, x, y, vx, vy, impact_v, p, knots, values, slopes, period,
     ax = (fx - fn * nx - ft * tx) * inv_m
     ay = (fy - fn * ny - ft * ty) * inv_m - p[P_GRAVITY]
     return ax, ay, delta, delta_rate, fn, ft, mu, vt, fx, fy, omega
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def acceleration_jacobian(x, y, vx, vy, impact_v, delta, delta_rate, fn, ft, mu, vt, p, jac,
+                          row):
+    """∂(ẍ, ÿ)/∂(x, y, vx, vy, δ̇⁻) at a state whose contact quantities are known.
+
+    Writes ``jac[row, 0:5]`` = ∂ẍ/∂(x, y, vx, vy, δ̇⁻) [1/s^2, 1/s^2, 1/s, 1/s, 1/s] and
+    ``jac[row, 5:10]`` the same for ÿ. ``delta`` ... ``vt`` are what
+    :func:`right_hand_side` returned at this state, so the Jacobian is that of the
+    right-hand side actually integrated, including its trial δ̇⁻ = max(δ̇, floor) for a
+    penetrating state out of an episode (``impact_v`` = 0). With n = q/r and t = k × n:
+    dn = t (t·dq)/r, dt = -n (t·dq)/r, dδ = n·dq, dδ̇ = (t·v)(t·dq)/r + n·dv and
+    dv_t = -(n·v)(t·dq)/r + t·dv; f_t = μ(v_t) f_n.
+    """
+    for i in range(N_JACOBIAN):
+        jac[row, i] = 0.0
+    if delta <= 0.0:
+        return
+    r = delta + p[P_CLEARANCE]
+    nx = x / r
+    ny = y / r
+    tx = -ny
+    ty = nx
+    floor = p[P_IMPACT_FLOOR]
+    if impact_v > 0.0:
+        iv = max(impact_v, floor)
+        iv_follows_rate = False
+        iv_is_state = impact_v > floor
+    else:
+        iv = max(delta_rate, floor)
+        iv_follows_rate = delta_rate > floor
+        iv_is_state = False
+    d_delta, d_rate, d_iv = normal_force_gradient(delta, delta_rate, iv, p[P_STIFFNESS],
+                                                  p[P_RESTITUTION])
+    slope = fn * friction_coefficient_slope(
+        vt, int(p[P_FRICTION_LAW]), p[P_MU_STATIC], p[P_MU_DYNAMIC], p[P_STRIBECK_V],
+        p[P_REGULARIZATION_V])
+    tv_r = (tx * vx + ty * vy) / r
+    nv_r = delta_rate / r
+    if iv_follows_rate:
+        d_rate += d_iv
+    # Linear functionals of (dx, dy, dvx, dvy, dδ̇⁻): t·dq, dδ̇ and dv_t.
+    rate_q = tv_r  # dδ̇ = rate_q (t·dq) + n·dv
+    slip_q = -nv_r  # dv_t = slip_q (t·dq) + t·dv
+    inv_m = 1.0 / p[P_MASS]
+    geo_x = (ft * nx - fn * tx) / r
+    geo_y = (ft * ny - fn * ty) / r
+    for k in range(N_TANGENT):
+        tq = tx if k == 0 else (ty if k == 1 else 0.0)
+        nq = nx if k == 0 else (ny if k == 1 else 0.0)
+        nv = nx if k == 2 else (ny if k == 3 else 0.0)
+        tvk = tx if k == 2 else (ty if k == 3 else 0.0)
+        dfn = d_delta * nq + d_rate * (rate_q * tq + nv)
+        if k == 4 and iv_is_state:
+            dfn += d_iv
+        dft = mu * dfn + slope * (slip_q * tq + tvk)
+        jac[row, k] = (-nx * dfn - tx * dft + geo_x * tq) * inv_m
+        jac[row, N_TANGENT + k] = (-ny * dfn - ty * dft + geo_y * tq) * inv_m
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -201,9 +273,114 @@ def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _advance_tangent(h, tab_a, tab_b, tangent, tangent_stages, jac):
+    """Propagate every tangent vector over an accepted step with the stage Jacobians."""
+    n_stages = tab_b.size
+    for i in range(tangent.shape[0]):
+        wd = tangent[i, 4]
+        for s in range(n_stages):
+            wx = tangent[i, 0]
+            wy = tangent[i, 1]
+            wvx = tangent[i, 2]
+            wvy = tangent[i, 3]
+            for j in range(s):
+                a = tab_a[s, j] * h
+                if a != 0.0:
+                    wx += a * tangent_stages[j, i, 0]
+                    wy += a * tangent_stages[j, i, 1]
+                    wvx += a * tangent_stages[j, i, 2]
+                    wvy += a * tangent_stages[j, i, 3]
+            tangent_stages[s, i, 0] = wvx
+            tangent_stages[s, i, 1] = wvy
+            tangent_stages[s, i, 2] = (jac[s, 0] * wx + jac[s, 1] * wy + jac[s, 2] * wvx
+                                       + jac[s, 3] * wvy + jac[s, 4] * wd)
+            tangent_stages[s, i, 3] = (jac[s, 5] * wx + jac[s, 6] * wy + jac[s, 7] * wvx
+                                       + jac[s, 8] * wvy + jac[s, 9] * wd)
+        for s in range(n_stages):
+            b = tab_b[s] * h
+            tangent[i, 0] += b * tangent_stages[s, i, 0]
+            tangent[i, 1] += b * tangent_stages[s, i, 1]
+            tangent[i, 2] += b * tangent_stages[s, i, 2]
+            tangent[i, 3] += b * tangent_stages[s, i, 3]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _onset_saltation(x, y, vx, vy, ax, ay, onset_rate, floor, tangent):
+    """Map the tangent vectors through the saltation matrix of a contact onset.
+
+    Event h(s) = |q| - c, ∇h = (n, 0, 0, 0), ∇h·F⁻ = δ̇ (the onset rate); reset
+    g: δ̇⁻ := max(n·v, floor). F⁺ = F⁻ (f_n = 0 at δ = 0, and δ̇⁻' = 0 on both sides), so
+    S = D_g + (F⁺ - D_g F⁻) ∇hᵀ / δ̇ differs from the identity only in its δ̇⁻ row:
+    (D_g F⁻)_δ̇⁻ = δ̈ = (t·v)²/r + n·a, hence w_δ̇⁻ = (t·v)(t·w_q)/r + n·w_v - (δ̈/δ̇) n·w_q.
+    When the floor sets δ̇⁻ its row of D_g and of D_g F⁻ vanish, so w_δ̇⁻ = 0. The state
+    is the accepted step's end (up to ``onset_tolerance_m`` deep), ``onset_rate`` the
+    kernel's estimate of δ̇ at δ = 0.
+    """
+    if onset_rate <= floor:
+        for i in range(tangent.shape[0]):
+            tangent[i, 4] = 0.0
+        return
+    r = math.sqrt(x * x + y * y)
+    nx = x / r
+    ny = y / r
+    tv = -ny * vx + nx * vy
+    accel = tv * tv / r + nx * ax + ny * ay
+    for i in range(tangent.shape[0]):
+        nq = nx * tangent[i, 0] + ny * tangent[i, 1]
+        tq = -ny * tangent[i, 0] + nx * tangent[i, 1]
+        tangent[i, 4] = (tv * tq / r + nx * tangent[i, 2] + ny * tangent[i, 3]
+                         - accel / onset_rate * nq)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _renormalise(t, tangent, control, growth):
+    """Orthonormalise the leading tangent vectors (modified Gram-Schmidt), log the stretch."""
+    n = int(control[T_RENORMALISED])
+    row = int(control[T_ROW])
+    inv_q2 = 1.0 / (control[T_SCALE_POSITION] * control[T_SCALE_POSITION])
+    inv_v2 = 1.0 / (control[T_SCALE_VELOCITY] * control[T_SCALE_VELOCITY])
+    for i in range(n):
+        for j in range(i):
+            dot = ((tangent[i, 0] * tangent[j, 0] + tangent[i, 1] * tangent[j, 1]) * inv_q2
+                   + (tangent[i, 2] * tangent[j, 2] + tangent[i, 3] * tangent[j, 3]) * inv_v2)
+            for c in range(N_TANGENT):
+                tangent[i, c] -= dot * tangent[j, c]
+        norm = math.sqrt((tangent[i, 0] * tangent[i, 0] + tangent[i, 1] * tangent[i, 1]) * inv_q2
+                         + (tangent[i, 2] * tangent[i, 2] + tangent[i, 3] * tangent[i, 3]) * inv_v2)
+        if row < growth.shape[0]:
+            growth[row, 1 + i] = math.log(norm)
+        if norm > 0.0:
+            for c in range(N_TANGENT):
+                tangent[i, c] /= norm
+    if row < growth.shape[0]:
+        growth[row, 0] = t
+        control[T_ROW] = row + 1
+    control[T_NEXT_RENORM] += control[T_INTERVAL]
+    if control[T_NEXT_RENORM] <= t:
+        control[T_NEXT_RENORM] = t + control[T_INTERVAL]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
-            tab_a, tab_b, tab_e, tab_c, stages, state, counters, out):
+            tab_a, tab_b, tab_e, tab_c, stages, state, counters, out,
+            tangent, tangent_stages, jac, control, growth):
     """Integrate from ``state`` to ``t_end`` [s] or until ``step_budget`` steps are spent.
+
+    With tangent vectors (``tangent`` has rows) the kernel also integrates the
+    tangent-linear (variational) equations w' = J(t, s) w of the extended state
+    s = (x, y, vx, vy, δ̇⁻) on the reference's own accepted steps: each tangent stage uses
+    the Jacobian at the reference stage state, so w is propagated by the derivative of
+    the Runge-Kutta map itself. δ̇⁻ has zero derivative; at an accepted step that starts
+    a contact episode each w passes through the saltation matrix of the onset
+    h = |q| - c = 0 (only its δ̇⁻ row differs from the identity, because f_n = 0 at δ = 0:
+    w_δ̇⁻ = dδ̇ - (δ̈/δ̇) n·w_q, or 0 when the floor sets δ̇⁻), and where the step ends out
+    of contact w_δ̇⁻ = 0 (δ̇⁻ is reset to 0 and the force does not depend on it). The first
+    ``control[T_RENORMALISED]`` vectors are orthonormalised (modified Gram-Schmidt in the
+    norm with position and velocity scales ``control[T_SCALE_*]``; δ̇⁻ does not count) at
+    the first accepted step at or after ``control[T_NEXT_RENORM]``, and the log of each
+    vector's stretch is written to ``growth``; the other vectors are only propagated (a
+    monodromy matrix). The reference's arithmetic, steps and samples are exactly those
+    without tangent vectors.
 
     Parameters
     ----------
@@ -225,6 +402,17 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         Step counters and the next output row, updated in place.
     out : ndarray (n_samples, N_CHANNELS)
         Output samples on the uniform grid ``row * p[P_SAMPLE_DT]``; may have 0 rows.
+    tangent : ndarray (n_vectors, N_TANGENT)
+        Tangent vectors [m, m, m/s, m/s, m/s per unit], updated in place; 0 rows: none.
+    tangent_stages : ndarray (n_stages, >= n_vectors, 4)
+        Work array for the tangent stage derivatives.
+    jac : ndarray (n_stages, N_JACOBIAN)
+        Work array for the stage Jacobians; row 0 holds the current point's (kept between
+        calls).
+    control : ndarray (N_TANGENT_CONTROL,)
+        Renormalisation control (``T_*`` indices), updated in place.
+    growth : ndarray (n_rows, 1 + n_renormalised)
+        Per renormalisation: its time [s], then the log stretch of each vector [-].
 
     Returns
     -------
@@ -245,10 +433,14 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
     vy = state[S_VY]
     h = state[S_STEP]
     impact_v = state[S_IMPACT_V]
+    n_vec = tangent.shape[0]
     if counters[C_STARTED] == 0:
-        ax, ay, _, _, _, _, _, _, _, _, _ = right_hand_side(
+        ax, ay, delta0, rate0, fn0, ft0, mu0, vt0, _, _, _ = right_hand_side(
             t, x, y, vx, vy, impact_v, p, knots, values, slopes, period, omega_sine)
         counters[C_RHS] += 1
+        if n_vec > 0:
+            acceleration_jacobian(x, y, vx, vy, impact_v, delta0, rate0, fn0, ft0, mu0, vt0,
+                                  p, jac, 0)
         state[S_AX] = ax
         state[S_AY] = ay
         counters[C_STARTED] = 1
@@ -300,9 +492,12 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
                     sy += a * stages[j, 1]
                     svx += a * stages[j, 2]
                     svy += a * stages[j, 3]
-            sax, say, _, _, _, _, _, _, _, _, _ = right_hand_side(
+            sax, say, sdelta, srate, sfn, sft, smu, svt, _, _, _ = right_hand_side(
                 t + tab_c[s] * h, sx, sy, svx, svy, impact_v, p, knots, values, slopes,
                 period, omega_sine)
+            if n_vec > 0:
+                acceleration_jacobian(sx, sy, svx, svy, impact_v, sdelta, srate, sfn, sft,
+                                      smu, svt, p, jac, s)
             stages[s, 0] = svx
             stages[s, 1] = svy
             stages[s, 2] = sax
@@ -359,6 +554,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         # Accept.
         t_new = t_stop if lands else t + h
         old_impact_v = impact_v
+        onset_rate_raw = 0.0
         if new_delta > 0.0:
             if impact_v == 0.0:
                 n_r = math.sqrt(nx_ * nx_ + ny_ * ny_)
@@ -373,13 +569,26 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
                     onset_sq = old_rate * old_rate + frac * (
                         onset_rate * onset_rate - old_rate * old_rate)
                     onset_rate = math.sqrt(onset_sq) if onset_sq > 0.0 else 0.0
+                onset_rate_raw = onset_rate
                 impact_v = max(onset_rate, p[P_IMPACT_FLOOR])
                 counters[C_IMPACTS] += 1
         else:
             impact_v = 0.0
-        nax, nay, _, _, _, _, _, _, _, _, _ = right_hand_side(
+        nax, nay, ndelta, nrate, nfn, nft, nmu, nvt, _, _, _ = right_hand_side(
             t_new, nx_, ny_, nvx, nvy, impact_v, p, knots, values, slopes, period, omega_sine)
         counters[C_RHS] += 1
+        if n_vec > 0:
+            _advance_tangent(h, tab_a, tab_b, tangent, tangent_stages, jac)
+            if impact_v == 0.0:
+                for i in range(n_vec):
+                    tangent[i, 4] = 0.0
+            elif old_impact_v == 0.0:
+                _onset_saltation(nx_, ny_, nvx, nvy, nax, nay, onset_rate_raw,
+                                 p[P_IMPACT_FLOOR], tangent)
+            acceleration_jacobian(nx_, ny_, nvx, nvy, impact_v, ndelta, nrate, nfn, nft, nmu,
+                                  nvt, p, jac, 0)
+            if t_new >= control[T_NEXT_RENORM]:
+                _renormalise(t_new, tangent, control, growth)
         # Dense output on the uniform grid inside (t, t_new].
         row = counters[C_NEXT_SAMPLE]
         sample_iv = old_impact_v if old_impact_v > 0.0 else impact_v

@@ -161,9 +161,9 @@ def acceleration_jacobian(x, y, vx, vy, impact_v, delta, delta_rate, fn, ft, mu,
     dn = t (t·dq)/r, dt = -n (t·dq)/r, dδ = n·dq, dδ̇ = (t·v)(t·dq)/r + n·dv and
     dv_t = -(n·v)(t·dq)/r + t·dv; f_t = μ(v_t) f_n.
     """
-    for i in range(N_JACOBIAN):
-        jac[row, i] = 0.0
     if delta <= 0.0:
+        for i in range(N_JACOBIAN):
+            jac[row, i] = 0.0
         return
     r = delta + p[P_CLEARANCE]
     nx = x / r
@@ -184,27 +184,39 @@ def acceleration_jacobian(x, y, vx, vy, impact_v, delta, delta_rate, fn, ft, mu,
     slope = fn * friction_coefficient_slope(
         vt, int(p[P_FRICTION_LAW]), p[P_MU_STATIC], p[P_MU_DYNAMIC], p[P_STRIBECK_V],
         p[P_REGULARIZATION_V])
+    # dδ̇ = (t·v/r)(t·dq) + n·dv and dv_t = -(n·v/r)(t·dq) + t·dv; written out per component.
+    inv_m = 1.0 / p[P_MASS]
+    geo_x = (ft * nx - fn * tx) / r
+    geo_y = (ft * ny - fn * ty) / r
     tv_r = (tx * vx + ty * vy) / r
     nv_r = delta_rate / r
     if iv_follows_rate:
         d_rate += d_iv
-    # Linear functionals of (dx, dy, dvx, dvy, dδ̇⁻): t·dq, dδ̇ and dv_t.
-    rate_q = tv_r  # dδ̇ = rate_q (t·dq) + n·dv
-    slip_q = -nv_r  # dv_t = slip_q (t·dq) + t·dv
-    inv_m = 1.0 / p[P_MASS]
-    geo_x = (ft * nx - fn * tx) / r
-    geo_y = (ft * ny - fn * ty) / r
-    for k in range(N_TANGENT):
-        tq = tx if k == 0 else (ty if k == 1 else 0.0)
-        nq = nx if k == 0 else (ny if k == 1 else 0.0)
-        nv = nx if k == 2 else (ny if k == 3 else 0.0)
-        tvk = tx if k == 2 else (ty if k == 3 else 0.0)
-        dfn = d_delta * nq + d_rate * (rate_q * tq + nv)
-        if k == 4 and iv_is_state:
-            dfn += d_iv
-        dft = mu * dfn + slope * (slip_q * tq + tvk)
-        jac[row, k] = (-nx * dfn - tx * dft + geo_x * tq) * inv_m
-        jac[row, N_TANGENT + k] = (-ny * dfn - ty * dft + geo_y * tq) * inv_m
+    rate_tq = d_rate * tv_r
+    slip_tq = -slope * nv_r
+    # x, y: dfn = d_delta n_k + d_rate tv_r t_k, dft = mu dfn + slope (-nv_r t_k)
+    dfn = d_delta * nx + rate_tq * tx
+    dft = mu * dfn + slip_tq * tx
+    jac[row, 0] = (-nx * dfn - tx * dft + geo_x * tx) * inv_m
+    jac[row, 5] = (-ny * dfn - ty * dft + geo_y * tx) * inv_m
+    dfn = d_delta * ny + rate_tq * ty
+    dft = mu * dfn + slip_tq * ty
+    jac[row, 1] = (-nx * dfn - tx * dft + geo_x * ty) * inv_m
+    jac[row, 6] = (-ny * dfn - ty * dft + geo_y * ty) * inv_m
+    # vx, vy: dfn = d_rate n_k, dft = mu dfn + slope t_k
+    dfn = d_rate * nx
+    dft = mu * dfn + slope * tx
+    jac[row, 2] = (-nx * dfn - tx * dft) * inv_m
+    jac[row, 7] = (-ny * dfn - ty * dft) * inv_m
+    dfn = d_rate * ny
+    dft = mu * dfn + slope * ty
+    jac[row, 3] = (-nx * dfn - tx * dft) * inv_m
+    jac[row, 8] = (-ny * dfn - ty * dft) * inv_m
+    # δ̇⁻: only through the damping, and only where it is the episode's state.
+    dfn = d_iv if iv_is_state else 0.0
+    dft = mu * dfn
+    jac[row, 4] = (-nx * dfn - tx * dft) * inv_m
+    jac[row, 9] = (-ny * dfn - ty * dft) * inv_m
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -272,7 +284,7 @@ def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
     return q, v
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _advance_tangent(h, tab_a, tab_b, tangent, tangent_stages, jac):
     """Propagate every tangent vector over an accepted step with the stage Jacobians."""
     n_stages = tab_b.size

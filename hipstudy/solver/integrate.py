@@ -253,7 +253,8 @@ def _cycle_stops(case: Case) -> tuple[float, np.ndarray]:
     return period, period * np.arange(1, n + 1)
 
 
-def _start_tangent(stepper: Stepper, case: Case, settings: LyapunovSettings, rows: int) -> None:
+def _start_tangent(stepper: Stepper, case: Case, settings: LyapunovSettings, rows: int,
+                   transient_s: float) -> None:
     n = settings.exponents
     scale_q = case.clearance_m
     scale_v = case.clearance_m * 2.0 * np.pi * LYAPUNOV_VELOCITY_SCALE_HZ
@@ -264,7 +265,8 @@ def _start_tangent(stepper: Stepper, case: Case, settings: LyapunovSettings, row
         stepper.tangent[:n, :4] = np.diag([scale_q, scale_q, scale_v, scale_v])[:n]
     stepper.n_active = n
     stepper.growth = np.full((rows, 1 + n), np.nan)
-    stepper.control[:] = (settings.interval_s, settings.interval_s, 0.0, n, scale_q, scale_v)
+    stepper.control[:] = (settings.interval_s, settings.interval_s, 0.0, n, scale_q, scale_v,
+                          transient_s)
 
 
 def lyapunov_statistics(times_s: np.ndarray, log_growth: np.ndarray, transient_s: float,
@@ -318,7 +320,7 @@ def _batch_edges(case: Case, settings: LyapunovSettings, cycle_times: np.ndarray
         remaining = cycle_times.size - 1
         per_batch = max(1, remaining // settings.batches)
         n_batches = remaining // per_batch
-        first = cycle_times.size - n_batches * per_batch - 1
+        first = cycle_times.size - n_batches * per_batch
         edges = np.concatenate([[0.0], cycle_times])[first::per_batch]
         return float(edges[0]), edges
     transient = settings.transient_fraction * case.duration_s
@@ -357,7 +359,8 @@ def integrate(case: Case, tableau: Tableau = RKF45,
     stepper = Stepper(case, n_samples, tableau, n_tangent=n_exponents + n_monodromy)
     if lyapunov:
         rows = int(np.ceil(case.duration_s / lyapunov.interval_s)) + 2
-        _start_tangent(stepper, case, lyapunov, rows)
+        transient, edges = _batch_edges(case, lyapunov, cycle_times)
+        _start_tangent(stepper, case, lyapunov, rows, transient)
     deadline = time.perf_counter() + case.wall_time_limit_s
     section = np.full((section_cycles, 4), np.nan)
     section_times = np.full(section_cycles, np.nan)
@@ -385,7 +388,6 @@ def integrate(case: Case, tableau: Tableau = RKF45,
     exponents, half, intervals, batches = np.empty(0), np.nan, 0, 0
     if lyapunov:
         rows = int(stepper.control[k.T_ROW])
-        transient, edges = _batch_edges(case, lyapunov, cycle_times)
         exponents, half, intervals, batches = lyapunov_statistics(
             stepper.growth[:rows, 0], stepper.growth[:rows, 1:], transient, edges)
         if not ok:

@@ -96,7 +96,8 @@ T_ROW = 2  # next row of the growth log
 T_RENORMALISED = 3  # how many leading tangent vectors are orthonormalised (Benettin)
 T_SCALE_POSITION = 4  # position scale of the tangent norm [m]
 T_SCALE_VELOCITY = 5  # velocity scale of the tangent norm [m/s]
-N_TANGENT_CONTROL = 6
+T_FORGET = 6  # at the first renormalisation from this time [s], w_δ̇⁻ of those vectors := 0
+N_TANGENT_CONTROL = 7
 
 # Status codes returned by :func:`advance`.
 STATUS_DONE = 0
@@ -349,6 +350,13 @@ def _renormalise(t, tangent, control, growth):
     """Orthonormalise the leading tangent vectors (modified Gram-Schmidt), log the stretch."""
     n = int(control[T_RENORMALISED])
     row = int(control[T_ROW])
+    if t >= control[T_FORGET]:
+        # Perturb (q, v) from here on, not the memory δ̇⁻ of an episode begun earlier: in an
+        # episode that never ends δ̇⁻ is a constant of the motion whose direction is neutral
+        # (exponent 0), which would hide the exponents of the (q, v) dynamics.
+        for i in range(n):
+            tangent[i, 4] = 0.0
+        control[T_FORGET] = math.inf
     inv_q2 = 1.0 / (control[T_SCALE_POSITION] * control[T_SCALE_POSITION])
     inv_v2 = 1.0 / (control[T_SCALE_VELOCITY] * control[T_SCALE_VELOCITY])
     for i in range(n):
@@ -390,7 +398,8 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
     ``control[T_RENORMALISED]`` vectors are orthonormalised (modified Gram-Schmidt in the
     norm with position and velocity scales ``control[T_SCALE_*]``; δ̇⁻ does not count) at
     the first accepted step at or after ``control[T_NEXT_RENORM]``, and the log of each
-    vector's stretch is written to ``growth``; the other vectors are only propagated (a
+    vector's stretch is written to ``growth``; at the first of these from
+    ``control[T_FORGET]`` their δ̇⁻ components are set to 0 (see :func:`_renormalise`); the other vectors are only propagated (a
     monodromy matrix). The reference's arithmetic, steps and samples are exactly those
     without tangent vectors.
 

@@ -166,7 +166,7 @@ class Stepper:
         self.tangent = np.zeros((n_tangent, k.N_TANGENT))
         self.n_active = 0
         self.tangent_stages = np.zeros((tableau.stages, n_tangent, 4))
-        self.jacobian = np.zeros((tableau.stages, k.N_JACOBIAN))
+        self.jacobian = np.zeros((tableau.stages + 1, k.N_WORK))
         self.control = np.zeros(k.N_TANGENT_CONTROL)
         self.control[k.T_NEXT_RENORM] = np.inf
         self.growth = np.zeros((0, 1))

@@ -4,7 +4,23 @@ n_peaks: 5
 prominence_db: 10.0
 # null: the friction regularisation velocity
 stick_threshold_m_s: null
-# Two-trajectory largest Lyapunov exponent (a twin simulation); costs one more simulation.
+# Lyapunov exponents from the tangent-linear equations, integrated in the kernel on the
+# simulation's own steps (Benettin; saltation at contact onsets). ~1.4x the simulation.
 lyapunov: true
 lyapunov_interval_s: 0.005
-lyapunov_perturbation_m: 1.0e-10
+# Relative local-error tolerance of the tangent vectors in the step-size control (they
+# share the reference's steps; null: solver.rtol). 1e-4 changed lambda_1 by < 1 % from
+# 1e-6 on the friction_map case and costs ~1 % more steps than the plain run.
+lyapunov_rtol: 1.0e-4
+# 1: the largest exponent only; up to 4 (the spectrum of x, y, vx, vy; QR renormalisation)
+lyapunov_exponents: 1
+# Not averaged: the first gait cycle when >= 3 cycles are simulated, else this fraction.
+lyapunov_transient_fraction: 0.1
+# Batch means for the 95 % confidence interval of the largest exponent (whole gait cycles
+# per batch when >= 3 cycles are simulated).
+lyapunov_batches: 10
+# Tangent maps (monodromy matrices) of the last N gait cycles: Floquet multipliers of
+# period 1 ... N. 0: none.
+floquet_cycles: 1
+# Stroboscopic section: (x, y, vx, vy) at t = nT for the last N gait cycles, NaN-padded.
+section_cycles: 20

@@ -12,7 +12,8 @@ Choices
 * Stick: in contact and |v_t| < ``analysis.stick_threshold_m_s`` (default: the friction
   regularisation velocity v_ε, below which the regularised law acts as stuck).
 * Response class: :func:`hipstudy.analysis.classify.classify_series` on the tangential
-  acceleration ẍ, with the model's two-trajectory Lyapunov exponent as evidence and the
+  acceleration ẍ, with the model's largest Lyapunov exponent (tangent-linear, from the
+  kernel: ``lyapunov_exponent`` of the per-case Dataset) as evidence and the
   gait period as forcing period (stroboscopic sections are used when ``solver.cycles``
   gives at least 16 periods). ẍ carries the squeak vibration; the penetration δ(t) is
   dominated by the slow quasi-static gait load, so the oversampling guard decimates it
@@ -71,8 +72,8 @@ def _valid_prefix(ds: xr.Dataset) -> slice:
     return slice(0, n)
 
 
-def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.nan,
-                 lyapunov_intervals: int = 0) -> xr.Dataset:
+def analyse_case(ds: xr.Dataset, cfg: DictConfig,
+                 lyapunov_exponent: float | None = None) -> xr.Dataset:
     """Add squeak peaks, stick/slip, contact statistics and the response class to ``ds``.
 
     Parameters
@@ -81,10 +82,9 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
         A per-case Dataset from :func:`hipstudy.solver.simulate.trajectory_dataset`.
     cfg : DictConfig
         The case's composed config (``analysis`` and ``friction`` groups are read).
-    lyapunov_exponent : float
-        Largest Lyapunov exponent of the case [1/s] (NaN if not computed).
-    lyapunov_intervals : int
-        Renormalisation intervals behind it.
+    lyapunov_exponent : float, optional
+        Largest Lyapunov exponent of the case [1/s]; by default the Dataset's
+        ``lyapunov_exponent`` (NaN if not computed).
 
     Returns
     -------
@@ -92,6 +92,8 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
         ``ds`` with the analysis variables (units in attrs) and a ``peak`` dimension.
     """
     an = cfg.analysis
+    if lyapunov_exponent is None:
+        lyapunov_exponent = float(ds["lyapunov_exponent"]) if "lyapunov_exponent" in ds else np.nan
     valid = _valid_prefix(ds)
     times = ds["time"].values[valid]
     rate_hz = float(cfg.solver.sample_rate_hz)
@@ -145,9 +147,6 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig, lyapunov_exponent: float = np.
     out["response_class"] = ((), result.label if result else "unresolved",
                             {"long_name": "periodic / quasi-periodic / chaotic / unresolved"})
     out["classification_reason"] = ((), result.reason if result else "too few samples")
-    out["lyapunov_exponent"] = ((), lyapunov_exponent, {
-        "units": "1/s", "long_name": "largest Lyapunov exponent (two-trajectory, finite time)",
-        "intervals": int(lyapunov_intervals)})
     out["k_01"] = ((), result.k_01 if result else np.nan, {
         "units": "1", "long_name": "Gottwald-Melbourne 0-1 test K of the tangential acceleration"})
     ds = ds.assign_coords(peak=("peak", np.arange(n_peaks), {"long_name": "peak rank"}))

@@ -77,7 +77,12 @@ RULES = (
     Rule("analysis.prominence_db", 0.0),
     Rule("analysis.stick_threshold_m_s", 0.0, open_low=True, nullable=True),
     Rule("analysis.lyapunov_interval_s", 0.0, open_low=True),
-    Rule("analysis.lyapunov_perturbation_m", 0.0, open_low=True),
+    Rule("analysis.lyapunov_exponents", 1, 4, integer=True),
+    Rule("analysis.lyapunov_rtol", 1e-12, 0.1, nullable=True),
+    Rule("analysis.lyapunov_transient_fraction", 0.0, 0.9),
+    Rule("analysis.lyapunov_batches", 2, 1000, integer=True),
+    Rule("analysis.floquet_cycles", 0, 100, integer=True),
+    Rule("analysis.section_cycles", 0, 100_000, integer=True),
 )
 
 

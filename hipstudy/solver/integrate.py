@@ -166,7 +166,7 @@ class Stepper:
         self.tangent = np.zeros((n_tangent, k.N_TANGENT))
         self.n_active = 0
         self.tangent_stages = np.zeros((tableau.stages, n_tangent, 4))
-        self.jacobian = np.zeros((tableau.stages + 1, k.N_WORK))
+        self.jacobian = np.zeros((tableau.stages, k.N_JACOBIAN))
         self.control = np.zeros(k.N_TANGENT_CONTROL)
         self.control[k.T_NEXT_RENORM] = np.inf
         self.growth = np.zeros((0, 1))
@@ -224,6 +224,9 @@ class LyapunovSettings:
     floquet_cycles : int
         Keep the tangent maps of the last this many gait cycles (0: none), enough for
         period-p multipliers up to p = ``floquet_cycles``.
+    rtol : float, optional
+        Relative local-error tolerance of the tangent vectors in the step-size control
+        (default: the solver's ``rtol``).
     """
 
     interval_s: float
@@ -231,6 +234,7 @@ class LyapunovSettings:
     transient_fraction: float = 0.1
     batches: int = 10
     floquet_cycles: int = 1
+    rtol: float | None = None
 
 
 LYAPUNOV_VELOCITY_SCALE_HZ = 1000.0
@@ -266,7 +270,7 @@ def _start_tangent(stepper: Stepper, case: Case, settings: LyapunovSettings, row
     stepper.n_active = n
     stepper.growth = np.full((rows, 1 + n), np.nan)
     stepper.control[:] = (settings.interval_s, settings.interval_s, 0.0, n, scale_q, scale_v,
-                          transient_s)
+                          transient_s, settings.rtol or case.rtol)
 
 
 def lyapunov_statistics(times_s: np.ndarray, log_growth: np.ndarray, transient_s: float,

@@ -89,18 +89,6 @@ N_CHANNELS = len(CHANNELS)
 # (x, y, vx, vy, δ̇⁻) of the extended state; a Jacobian row block is ∂(ẍ, ÿ)/∂(extended state).
 N_TANGENT = 5
 N_JACOBIAN = 10  # ∂ẍ/∂(x, y, vx, vy, δ̇⁻), then ∂ÿ/∂(...)
-# Tangent work array: per stage row, the Jacobian, then the stage point it is taken at
-# (x, y, vx, vy, δ̇⁻, and what right_hand_side returned: δ, δ̇, f_n, f_t, μ, v_t).
-W_POINT = N_JACOBIAN
-N_WORK = N_JACOBIAN + 11
-TANGENT_RK_LIMIT = 1.0
-"""Largest h·ρ(J) (ρ bounded from the Jacobian's blocks) at which a step's tangent is
-propagated by the Runge-Kutta map's own derivative; beyond it the step size is limited by
-the stability of a stiff mode (contact damping, stick), not by the reference's accuracy,
-and the linearised explicit map with that step can grow where the adaptive map does not
-(its steps react to the state): measured +440 1/s bursts on a trajectory whose section
-contracts. There the tangent takes an A-stable Crank-Nicolson step with the Jacobians at
-both ends (second order, exactly neutral for an undamped oscillation)."""
 # Indices into the float64 tangent control vector.
 T_NEXT_RENORM = 0  # time of the next renormalisation [s]
 T_INTERVAL = 1  # renormalisation interval [s]
@@ -109,7 +97,8 @@ T_RENORMALISED = 3  # how many leading tangent vectors are orthonormalised (Bene
 T_SCALE_POSITION = 4  # position scale of the tangent norm [m]
 T_SCALE_VELOCITY = 5  # velocity scale of the tangent norm [m/s]
 T_FORGET = 6  # at the first renormalisation from this time [s], w_δ̇⁻ of those vectors := 0
-N_TANGENT_CONTROL = 7
+T_RTOL = 7  # relative tolerance of the tangent vectors' local error
+N_TANGENT_CONTROL = 8
 
 # Status codes returned by :func:`advance`.
 STATUS_DONE = 0
@@ -298,83 +287,64 @@ def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _advance_tangent(h, tab_a, tab_b, tangent, tangent_stages, jac):
-    """Propagate every tangent vector over an accepted step with the stage Jacobians."""
-    n_stages = tab_b.size
-    for i in range(tangent.shape[0]):
-        wd = tangent[i, 4]
-        for s in range(n_stages):
-            wx = tangent[i, 0]
-            wy = tangent[i, 1]
-            wvx = tangent[i, 2]
-            wvy = tangent[i, 3]
-            for j in range(s):
-                a = tab_a[s, j] * h
-                if a != 0.0:
-                    wx += a * tangent_stages[j, i, 0]
-                    wy += a * tangent_stages[j, i, 1]
-                    wvx += a * tangent_stages[j, i, 2]
-                    wvy += a * tangent_stages[j, i, 3]
-            tangent_stages[s, i, 0] = wvx
-            tangent_stages[s, i, 1] = wvy
-            tangent_stages[s, i, 2] = (jac[s, 0] * wx + jac[s, 1] * wy + jac[s, 2] * wvx
-                                       + jac[s, 3] * wvy + jac[s, 4] * wd)
-            tangent_stages[s, i, 3] = (jac[s, 5] * wx + jac[s, 6] * wy + jac[s, 7] * wvx
-                                       + jac[s, 8] * wvy + jac[s, 9] * wd)
-        for s in range(n_stages):
-            b = tab_b[s] * h
-            tangent[i, 0] += b * tangent_stages[s, i, 0]
-            tangent[i, 1] += b * tangent_stages[s, i, 1]
-            tangent[i, 2] += b * tangent_stages[s, i, 2]
-            tangent[i, 3] += b * tangent_stages[s, i, 3]
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _spectral_bound(jac, row):
-    """Bound on |λ| of the (q, v) Jacobian [[0, I], [J_q, J_v]] [1/s].
-
-    From λ² w_v = (λ J_v + J_q) w_v: |λ| <= (‖J_v‖ + sqrt(‖J_v‖² + 4‖J_q‖)) / 2, with the
-    max-row-sum norms of the 2x2 blocks.
-    """
-    jq = max(abs(jac[row, 0]) + abs(jac[row, 1]), abs(jac[row, 5]) + abs(jac[row, 6]))
-    jv = max(abs(jac[row, 2]) + abs(jac[row, 3]), abs(jac[row, 7]) + abs(jac[row, 8]))
-    return 0.5 * (jv + math.sqrt(jv * jv + 4.0 * jq))
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _crank_nicolson(h, tangent, jac, end):
-    """w ← (I - h/2 J₁)⁻¹ (I + h/2 J₀) w, J₀ in ``jac`` row 0 and J₁ in row ``end``.
-
-    With w = (w_q, w_v, w_d) and J = [[0, I, 0], [J_q, J_v, J_d], [0, 0, 0]] the implicit
-    half reduces to a 2x2 solve: (I - h/2 J_v - h²/4 J_q) w_v' = r_v + h/2 (J_q r_q + J_d w_d),
-    w_q' = r_q + h/2 w_v'.
-    """
-    g = 0.5 * h
-    a00 = 1.0 - g * jac[end, 2] - g * g * jac[end, 0]
-    a01 = -g * jac[end, 3] - g * g * jac[end, 1]
-    a10 = -g * jac[end, 7] - g * g * jac[end, 5]
-    a11 = 1.0 - g * jac[end, 8] - g * g * jac[end, 6]
-    det = a00 * a11 - a01 * a10
+def _tangent_stage(s, h, tab_a, tangent, tangent_stages, jac):
+    """Stage ``s`` of every tangent vector: W_s = w + h Σ a_sj L_j, L_s = (W_v, J_s W_s)."""
     for i in range(tangent.shape[0]):
         wx = tangent[i, 0]
         wy = tangent[i, 1]
         wvx = tangent[i, 2]
         wvy = tangent[i, 3]
         wd = tangent[i, 4]
-        rx = wx + g * wvx
-        ry = wy + g * wvy
-        rvx = wvx + g * (jac[0, 0] * wx + jac[0, 1] * wy + jac[0, 2] * wvx + jac[0, 3] * wvy
-                         + jac[0, 4] * wd)
-        rvy = wvy + g * (jac[0, 5] * wx + jac[0, 6] * wy + jac[0, 7] * wvx + jac[0, 8] * wvy
-                         + jac[0, 9] * wd)
-        bx = rvx + g * (jac[end, 0] * rx + jac[end, 1] * ry + jac[end, 4] * wd)
-        by = rvy + g * (jac[end, 5] * rx + jac[end, 6] * ry + jac[end, 9] * wd)
-        nvx = (a11 * bx - a01 * by) / det
-        nvy = (a00 * by - a10 * bx) / det
-        tangent[i, 0] = rx + g * nvx
-        tangent[i, 1] = ry + g * nvy
-        tangent[i, 2] = nvx
-        tangent[i, 3] = nvy
+        for j in range(s):
+            a = tab_a[s, j] * h
+            if a != 0.0:
+                wx += a * tangent_stages[j, i, 0]
+                wy += a * tangent_stages[j, i, 1]
+                wvx += a * tangent_stages[j, i, 2]
+                wvy += a * tangent_stages[j, i, 3]
+        tangent_stages[s, i, 0] = wvx
+        tangent_stages[s, i, 1] = wvy
+        tangent_stages[s, i, 2] = (jac[s, 0] * wx + jac[s, 1] * wy + jac[s, 2] * wvx
+                                   + jac[s, 3] * wvy + jac[s, 4] * wd)
+        tangent_stages[s, i, 3] = (jac[s, 5] * wx + jac[s, 6] * wy + jac[s, 7] * wvx
+                                   + jac[s, 8] * wvy + jac[s, 9] * wd)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tangent_error(h, tab_e, tangent, tangent_stages, control, rtol):
+    """Largest embedded error estimate of a tangent vector over rtol times its norm."""
+    inv_q = 1.0 / control[T_SCALE_POSITION]
+    inv_v = 1.0 / control[T_SCALE_VELOCITY]
+    worst = 0.0
+    for i in range(tangent.shape[0]):
+        ex = 0.0
+        ey = 0.0
+        evx = 0.0
+        evy = 0.0
+        for s in range(tab_e.size):
+            e = tab_e[s] * h
+            ex += e * tangent_stages[s, i, 0]
+            ey += e * tangent_stages[s, i, 1]
+            evx += e * tangent_stages[s, i, 2]
+            evy += e * tangent_stages[s, i, 3]
+        size = ((tangent[i, 0] * inv_q) ** 2 + (tangent[i, 1] * inv_q) ** 2
+                + (tangent[i, 2] * inv_v) ** 2 + (tangent[i, 3] * inv_v) ** 2)
+        error = (ex * inv_q) ** 2 + (ey * inv_q) ** 2 + (evx * inv_v) ** 2 + (evy * inv_v) ** 2
+        if size > 0.0:
+            worst = max(worst, math.sqrt(error / size) / rtol)
+    return worst
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tangent_update(h, tab_b, tangent, tangent_stages):
+    """w ← w + h Σ b_s L_s for every tangent vector (an accepted step)."""
+    for i in range(tangent.shape[0]):
+        for s in range(tab_b.size):
+            b = tab_b[s] * h
+            tangent[i, 0] += b * tangent_stages[s, i, 0]
+            tangent[i, 1] += b * tangent_stages[s, i, 1]
+            tangent[i, 2] += b * tangent_stages[s, i, 2]
+            tangent[i, 3] += b * tangent_stages[s, i, 3]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -459,10 +429,18 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
     norm with position and velocity scales ``control[T_SCALE_*]``; δ̇⁻ does not count) at
     the first accepted step at or after ``control[T_NEXT_RENORM]``, and the log of each
     vector's stretch is written to ``growth``; at the first of these from
-    ``control[T_FORGET]`` their δ̇⁻ components are set to 0 (see :func:`_renormalise`); the other vectors are only propagated (a
-    monodromy matrix). Where a step's size is set by a stiff mode's stability
-    (see :data:`TANGENT_RK_LIMIT`) the tangent takes a Crank-Nicolson step instead. The
-    reference's arithmetic, steps and samples are exactly those without tangent vectors.
+    ``control[T_FORGET]`` their δ̇⁻ components are set to 0 (see :func:`_renormalise`);
+    the other vectors are only propagated (a monodromy matrix).
+
+    The tangent vectors take part in the step-size control: a step is accepted only if
+    each vector's embedded error estimate is below ``control[T_RTOL]`` times its norm
+    (scales as above), as CVODES does for sensitivities with ``errconS``. Without it the linearised
+    map of steps chosen for the reference alone is not the tangent flow: in stick-slip
+    the local growth rates reach ±1e5-1e6 1/s (the Stribeck slope and the regularised
+    stick), the reference's steps sit at their stability limit, and the tangent grew at
+    +100 1/s on an orbit whose section repeats to 1e-14 m. So with tangent vectors the
+    steps (and samples) can differ from the plain run's within the solver tolerance; the
+    plain path (no rows) is untouched.
 
     Parameters
     ----------
@@ -488,9 +466,9 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         Tangent vectors [m, m, m/s, m/s, m/s per unit], updated in place; 0 rows: none.
     tangent_stages : ndarray (n_stages, >= n_vectors, 4)
         Work array for the tangent stage derivatives.
-    jac : ndarray (n_stages + 1, N_WORK)
-        Work array: stage points and Jacobians (row 0: the current point's Jacobian, kept
-        between calls; row n_stages: the step end's).
+    jac : ndarray (n_stages, N_JACOBIAN)
+        Work array for the stage Jacobians; row 0 holds the current point's (kept between
+        calls).
     control : ndarray (N_TANGENT_CONTROL,)
         Renormalisation control (``T_*`` indices), updated in place.
     growth : ndarray (n_rows, 1 + n_renormalised)
@@ -562,6 +540,8 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         stages[0, 1] = vy
         stages[0, 2] = ax
         stages[0, 3] = ay
+        if n_vec > 0:
+            _tangent_stage(0, h, tab_a, tangent, tangent_stages, jac)
         for s in range(1, n_stages):
             sx = x
             sy = y
@@ -578,17 +558,9 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
                 t + tab_c[s] * h, sx, sy, svx, svy, impact_v, p, knots, values, slopes,
                 period, omega_sine)
             if n_vec > 0:
-                jac[s, W_POINT] = sx
-                jac[s, W_POINT + 1] = sy
-                jac[s, W_POINT + 2] = svx
-                jac[s, W_POINT + 3] = svy
-                jac[s, W_POINT + 4] = impact_v
-                jac[s, W_POINT + 5] = sdelta
-                jac[s, W_POINT + 6] = srate
-                jac[s, W_POINT + 7] = sfn
-                jac[s, W_POINT + 8] = sft
-                jac[s, W_POINT + 9] = smu
-                jac[s, W_POINT + 10] = svt
+                acceleration_jacobian(sx, sy, svx, svy, impact_v, sdelta, srate, sfn, sft,
+                                      smu, svt, p, jac, s)
+                _tangent_stage(s, h, tab_a, tangent, tangent_stages, jac)
             stages[s, 0] = svx
             stages[s, 1] = svy
             stages[s, 2] = sax
@@ -619,6 +591,9 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             abs(evx) / (atol_v + rtol * max(abs(vx), abs(nvx))),
             abs(evy) / (atol_v + rtol * max(abs(vy), abs(nvy))),
         )
+        if n_vec > 0:
+            err = max(err, _tangent_error(h, tab_e, tangent, tangent_stages, control,
+                                          control[T_RTOL]))
         if not math.isfinite(err):
             if h <= p[P_MIN_STEP]:
                 status = STATUS_NONFINITE
@@ -669,21 +644,9 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             t_new, nx_, ny_, nvx, nvy, impact_v, p, knots, values, slopes, period, omega_sine)
         counters[C_RHS] += 1
         if n_vec > 0:
-            end = n_stages
+            _tangent_update(h, tab_b, tangent, tangent_stages)
             acceleration_jacobian(nx_, ny_, nvx, nvy, impact_v, ndelta, nrate, nfn, nft, nmu,
-                                  nvt, p, jac, end)
-            if h * max(_spectral_bound(jac, 0), _spectral_bound(jac, end)) < TANGENT_RK_LIMIT:
-                for s in range(1, n_stages):
-                    acceleration_jacobian(
-                        jac[s, W_POINT], jac[s, W_POINT + 1], jac[s, W_POINT + 2],
-                        jac[s, W_POINT + 3], jac[s, W_POINT + 4], jac[s, W_POINT + 5],
-                        jac[s, W_POINT + 6], jac[s, W_POINT + 7], jac[s, W_POINT + 8],
-                        jac[s, W_POINT + 9], jac[s, W_POINT + 10], p, jac, s)
-                _advance_tangent(h, tab_a, tab_b, tangent, tangent_stages, jac)
-            else:
-                _crank_nicolson(h, tangent, jac, end)
-            for i in range(N_JACOBIAN):
-                jac[0, i] = jac[end, i]
+                                  nvt, p, jac, 0)
             if impact_v == 0.0:
                 for i in range(n_vec):
                     tangent[i, 4] = 0.0

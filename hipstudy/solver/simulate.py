@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
+import numpy as np
 import xarray as xr
 from omegaconf import DictConfig
 
@@ -42,14 +44,88 @@ SCALARS = {
 }
 
 
+def lyapunov_settings(cfg: DictConfig) -> LyapunovSettings:
+    """The ``analysis.lyapunov_*`` and ``analysis.floquet_cycles`` keys as settings."""
+    an = cfg.analysis
+    return LyapunovSettings(
+        interval_s=float(an.lyapunov_interval_s), exponents=int(an.lyapunov_exponents),
+        transient_fraction=float(an.lyapunov_transient_fraction),
+        batches=int(an.lyapunov_batches), floquet_cycles=int(an.floquet_cycles),
+        rtol=None if an.lyapunov_rtol is None else float(an.lyapunov_rtol))
+
+
+def _padded(run: Integration, settings: LyapunovSettings) -> Integration:
+    """``run`` with its exponent and monodromy arrays at the sizes the config fixes.
+
+    The store needs the same per-case dims in every case: a run without the tangent
+    equations, or with fewer simulated cycles than ``floquet_cycles``, is NaN-padded.
+    """
+    exponents = np.full(settings.exponents, np.nan)
+    exponents[:run.lyapunov_exponents_per_s.size] = run.lyapunov_exponents_per_s
+    n = run.monodromy.shape[0]
+    monodromy = np.full((settings.floquet_cycles, k.N_TANGENT, k.N_TANGENT), np.nan)
+    onsets = np.zeros(settings.floquet_cycles, dtype=int)
+    if n:
+        monodromy[-n:] = run.monodromy
+        onsets[-n:] = run.monodromy_onsets
+    return replace(run, lyapunov_exponents_per_s=exponents, monodromy=monodromy,
+                   monodromy_onsets=onsets)
+
+
 def _as_config(cfg_or_overrides: DictConfig | Sequence[str] | None) -> DictConfig:
     if isinstance(cfg_or_overrides, DictConfig):
         return cfg_or_overrides
     return compose(list(cfg_or_overrides or []))
 
 
+SECTION = {
+    # name: (column of Integration.section, units, description)
+    "section_x": (0, "m", "stroboscopic section: x at the gait-cycle start t = nT"),
+    "section_y": (1, "m", "stroboscopic section: y at t = nT"),
+    "section_vx": (2, "m/s", "stroboscopic section: vx at t = nT"),
+    "section_vy": (3, "m/s", "stroboscopic section: vy at t = nT"),
+}
+
+
+def _tangent_variables(run: Integration) -> dict[str, tuple]:
+    """Section, Lyapunov and Floquet results on fixed per-case dims (NaN where absent)."""
+    data: dict[str, tuple] = {
+        "section_time": ("cycle", run.section_times_s, {
+            "units": "s", "long_name": "time t = nT of the section point (NaN: padding)"}),
+    }
+    for name, (column, units, description) in SECTION.items():
+        data[name] = ("cycle", run.section[:, column], {"units": units,
+                                                        "long_name": description})
+    data["lyapunov_exponent"] = ((), run.lyapunov_exponent_per_s, {
+        "units": "1/s", "long_name": "largest Lyapunov exponent (tangent-linear, Benettin)",
+        "intervals": int(run.lyapunov_intervals)})
+    data["lyapunov_ci_halfwidth"] = ((), run.lyapunov_ci_halfwidth_per_s, {
+        "units": "1/s", "long_name": "95 % confidence half-width of the largest Lyapunov "
+        "exponent (batch means, Student t)", "batches": int(run.lyapunov_batches)})
+    data["lyapunov_spectrum"] = ("exponent", run.lyapunov_exponents_per_s, {
+        "units": "1/s", "long_name": "leading Lyapunov exponents, largest first"})
+    periods = np.arange(1, run.monodromy.shape[0] + 1)
+    data["floquet_multiplier"] = ((), run.floquet_multiplier(1), {
+        "units": "1", "long_name": "largest Floquet multiplier |mu_max| of the last gait "
+        "cycle's stroboscopic map (stable when < 1)"})
+    data["floquet_exponent"] = ((), run.floquet_exponent_per_s(1), {
+        "units": "1/s", "long_name": "ln|mu_max| / T of the last gait cycle"})
+    data["floquet_multiplier_of_period"] = (
+        "period", np.array([run.floquet_multiplier(int(p)) for p in periods]), {
+            "units": "1", "long_name": "|mu_max| of the map over the last p gait cycles"})
+    return data
+
+
 def trajectory_dataset(case: Case, run: Integration) -> xr.Dataset:
-    """The sampled trajectory and solver counters of one integration as a Dataset."""
+    """The sampled trajectory, solver counters, stroboscopic section and tangent results.
+
+    Besides the time series: ``section_x/y/vx/vy`` and ``section_time`` on ``cycle``
+    (the last ``analysis.section_cycles`` gait-cycle starts, oldest first, NaN-padded;
+    none for an unforced gait), ``lyapunov_exponent`` and ``lyapunov_ci_halfwidth``
+    [1/s], ``lyapunov_spectrum`` on ``exponent``, ``floquet_multiplier`` (|μ_max|, p = 1),
+    ``floquet_exponent`` [1/s] and ``floquet_multiplier_of_period`` on ``period``
+    (p = 1 ... ``analysis.floquet_cycles``); NaN where not computed.
+    """
     coords = {"time": ("time", run.times_s, {"units": "s", "long_name": "time"})}
     data = {}
     for name, (channel, units, description) in TIME_SERIES.items():
@@ -64,6 +140,13 @@ def trajectory_dataset(case: Case, run: Integration) -> xr.Dataset:
     data["n_impacts"] = ((), run.n_impacts, {"units": "1", "long_name": "contact onsets"})
     data["status"] = ((), run.status)
     data["error"] = ((), run.error)
+    data.update(_tangent_variables(run))
+    coords["cycle"] = ("cycle", np.arange(run.section.shape[0]),
+                       {"long_name": "section point (oldest first)"})
+    coords["period"] = ("period", np.arange(1, run.monodromy.shape[0] + 1),
+                        {"units": "1", "long_name": "period p [gait cycles]"})
+    coords["exponent"] = ("exponent", np.arange(1, run.lyapunov_exponents_per_s.size + 1),
+                          {"long_name": "exponent rank"})
     ds = xr.Dataset(data, coords=coords)
     for name, (units, description) in SCALARS.items():
         ds[name].attrs.update(units=units, long_name=description)
@@ -105,15 +188,16 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     """
     cfg = _as_config(cfg_or_overrides)
     case = build_case(cfg)
-    lyapunov = None
-    if analyse and cfg.analysis.lyapunov:
-        lyapunov = LyapunovSettings(float(cfg.analysis.lyapunov_interval_s),
-                                    float(cfg.analysis.lyapunov_perturbation_m))
-    run = integrate(case, TABLEAUX[cfg.solver.method], lyapunov=lyapunov)
+    an = cfg.analysis
+    settings = lyapunov_settings(cfg)
+    run = integrate(case, TABLEAUX[cfg.solver.method],
+                    lyapunov=settings if analyse and an.lyapunov else None,
+                    section_cycles=int(an.section_cycles))
+    run = _padded(run, settings)
     ds = trajectory_dataset(case, run)
     ds.attrs["config_yaml"] = resolved_yaml(cfg)
     if analyse:
-        ds = analyse_case(ds, cfg, run.lyapunov_exponent_per_s, run.lyapunov_intervals)
+        ds = analyse_case(ds, cfg)
     if cfg.solver.record_cycles is not None:
         kept_s = cfg.solver.record_cycles * case.gait.period_s
         ds = ds.isel(time=ds["time"].values >= ds["time"].values[-1] - kept_s - 1e-12)

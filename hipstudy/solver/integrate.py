@@ -55,6 +55,10 @@ class Integration:
         Renormalisation intervals averaged into them.
     lyapunov_batches : int
         Batches behind the confidence interval.
+    renormalisation_times_s : ndarray (n_renormalisations,)
+        When the tangent vectors were renormalised [s].
+    log_stretch : ndarray (n_renormalisations, n_exponents)
+        Log of each vector's stretch over the interval ending then [-].
     section_times_s : ndarray (n_section,)
         Times t = nT of the stroboscopic section [s], oldest first, NaN-padded at the end.
     section : ndarray (n_section, 4)
@@ -81,6 +85,8 @@ class Integration:
     lyapunov_exponents_per_s: np.ndarray = field(default_factory=lambda: np.empty(0))
     lyapunov_intervals: int = 0
     lyapunov_batches: int = 0
+    renormalisation_times_s: np.ndarray = field(default_factory=lambda: np.empty(0))
+    log_stretch: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     section_times_s: np.ndarray = field(default_factory=lambda: np.empty(0))
     section: np.ndarray = field(default_factory=lambda: np.empty((0, 4)))
     monodromy: np.ndarray = field(default_factory=lambda: np.empty((0, 5, 5)))
@@ -390,8 +396,8 @@ def integrate(case: Case, tableau: Tableau = RKF45,
             section[slot] = stepper.state[[k.S_X, k.S_Y, k.S_VX, k.S_VY]]
             section_times[slot] = stepper.state[k.S_TIME]
     exponents, half, intervals, batches = np.empty(0), np.nan, 0, 0
+    rows = int(stepper.control[k.T_ROW]) if lyapunov else 0
     if lyapunov:
-        rows = int(stepper.control[k.T_ROW])
         exponents, half, intervals, batches = lyapunov_statistics(
             stepper.growth[:rows, 0], stepper.growth[:rows, 1:], transient, edges)
         if not ok:
@@ -413,6 +419,8 @@ def integrate(case: Case, tableau: Tableau = RKF45,
         lyapunov_exponents_per_s=exponents,
         lyapunov_intervals=intervals,
         lyapunov_batches=batches,
+        renormalisation_times_s=stepper.growth[:rows, 0].copy(),
+        log_stretch=stepper.growth[:rows, 1:].copy(),
         section_times_s=section_times,
         section=section,
         monodromy=monodromy,

@@ -42,7 +42,29 @@ def test_simulate_adds_analysis_with_units(short_case):
     vt = np.abs(ds["sliding_velocity"].values)
     assert np.all(vt[ds["stick"].values] < 1e-3)
     assert ds["response_class"].item() in ("periodic", "quasi-periodic", "chaotic", "unresolved")
-    assert np.isfinite(ds["lyapunov_exponent"].item())
     # The dominant frequency is the first merged peak and lies in the audible band.
     assert ds["dominant_frequency"].item() == ds["peak_frequency"].values[0]
     assert 300.0 <= ds["dominant_frequency"].item() <= 10000.0
+
+
+def test_lyapunov_and_section_variables():
+    # The frictionless head at rest under a constant 3000 N load (tests/solver/
+    # test_lyapunov.py checks all four exponents against the Jacobian's eigenvalues): its
+    # tangential pendulum mode is undamped, so λ₁ = 0 up to the finite-time bound
+    # ln(2.4) / 24 ms ~ 36 1/s (measured +28.06 1/s); the radial pair decays at
+    # -17 142 1/s (measured -17 002 and -17 194).
+    ds = hipstudy.simulate(["gait=constant", "friction=none", "solver.duration_s=0.03",
+                            "analysis.lyapunov_exponents=4", "analysis.lyapunov_interval_s=1e-4",
+                            "analysis.lyapunov_transient_fraction=0.2"])
+    assert abs(ds["lyapunov_exponent"].item()) < 36.0
+    assert ds["lyapunov_exponent"].item() == ds["lyapunov_spectrum"].values[0]
+    radial = np.sort(ds["lyapunov_spectrum"].values)[:2]
+    np.testing.assert_allclose(radial, -17142.0, rtol=0.02)
+    assert ds["lyapunov_ci_halfwidth"].item() > 0
+    for name in ("lyapunov_exponent", "lyapunov_ci_halfwidth", "lyapunov_spectrum",
+                 "floquet_exponent", "section_x", "section_vy", "section_time"):
+        assert "units" in ds[name].attrs, name
+    # A constant load has no period: no stroboscopic section and no Floquet multiplier,
+    # but the per-case dims keep the sizes the config fixes (the store needs them).
+    assert ds.sizes["cycle"] == 20 and ds.sizes["period"] == 1 and ds.sizes["exponent"] == 4
+    assert np.all(np.isnan(ds["section_x"].values)) and np.isnan(ds["floquet_multiplier"].item())

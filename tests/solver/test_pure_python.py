@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hipstudy.config import build_case, compose
+from hipstudy.solver.integrate import LyapunovSettings, integrate
 from tests.solver.cases import run_case
 
 REPO = Path(__file__).resolve().parents[2]
@@ -24,8 +26,10 @@ CASES = {
 SCRIPT = """
 import sys
 import numpy as np
-from tests.solver.test_pure_python import CASES, result
-np.savez(sys.argv[1], **{name: result(overrides) for name, overrides in CASES.items()})
+from tests.solver.test_pure_python import CASES, result, tangent_result
+out = {name: result(overrides) for name, overrides in CASES.items()}
+out["tangent"] = tangent_result()
+np.savez(sys.argv[1], **out)
 """
 
 
@@ -36,6 +40,16 @@ def result(overrides):
     return np.concatenate([samples, [float(ds[c].item()) for c in COUNTERS]])
 
 
+def tangent_result():
+    """The tangent path on the two impacts (two onset saltations and an exit): counters,
+    the final tangent-driven state, the growth log and the exponents, as one float array."""
+    case = build_case(compose(CASES["impacts"]))
+    run = integrate(case, lyapunov=LyapunovSettings(interval_s=2e-4, exponents=2))
+    counters = [run.accepted_steps, run.rejected_steps, run.rhs_evaluations, run.n_impacts]
+    return np.concatenate([counters, run.state, run.renormalisation_times_s,
+                           run.log_stretch.ravel(), run.lyapunov_exponents_per_s])
+
+
 @pytest.fixture(scope="module")
 def pure_python(tmp_path_factory):
     path = tmp_path_factory.mktemp("nojit") / "out.npz"
@@ -44,7 +58,7 @@ def pure_python(tmp_path_factory):
     subprocess.run([sys.executable, "-c", SCRIPT, str(path)], cwd=REPO, env=env, check=True,
                    capture_output=True, timeout=300)
     with np.load(path) as data:
-        return {name: data[name] for name in CASES}
+        return {name: data[name] for name in [*CASES, "tangent"]}
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -65,3 +79,13 @@ def test_compiled_and_pure_python_kernels_agree(pure_python, name):
     np.testing.assert_allclose(a[:, :2], b[:, :2], rtol=0, atol=1e-13 * clearance)
     scale = np.abs(a).max(axis=0)
     assert np.all(np.abs(a - b) <= 1e-9 * scale), np.max(np.abs(a - b) / scale, axis=0)
+
+
+def test_tangent_path_compiled_and_pure_python_agree(pure_python):
+    compiled = tangent_result()
+    twin = pure_python["tangent"]
+    # Same steps (the tangent vectors share the step control): identical counters.
+    np.testing.assert_array_equal(compiled[:4], twin[:4])
+    # Measured bit-identical; the bound allows the 1-ulp math-library differences the
+    # sample check above describes, amplified by the contact, in every logged stretch.
+    np.testing.assert_allclose(compiled[4:], twin[4:], rtol=1e-9, atol=1e-12)

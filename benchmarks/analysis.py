@@ -1,8 +1,12 @@
 """Cost of the per-case analysis next to the simulation it analyses.
 
 Prints, for the default case and a low-friction case (one gait cycle each): simulation
-time without analysis, the Lyapunov twin's extra time, the data-only analysis time
-(spectra, stick/slip, contact statistics, classification) and their ratios; and the time
+time without analysis, the time with the tangent-linear λ₁ (kernel) and with λ₁ and the
+last cycle's monodromy matrix, their ratios to the plain simulation (target for λ₁:
+<= 1.5x), the exponents each gives, a two-trajectory twin estimate as a cross-check only
+(a perturbed copy 1e-10 m away, renormalised every interval: not in the product, it reads
+the integration error), the data-only analysis time (spectra, stick/slip, contact
+statistics, classification) and its ratio; and the time
 of ``classify_series`` on 50 000 samples of the logistic map at r = 4 (its worst case:
 no oversampling halving, the 0-1 test on its 20 000-sample cap).
 
@@ -14,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -21,8 +26,10 @@ import hipstudy
 from hipstudy.analysis.case import analyse_case
 from hipstudy.analysis.classify import classify_series
 from hipstudy.config import build_case
-from hipstudy.solver.integrate import LyapunovSettings, integrate
-from hipstudy.solver.simulate import trajectory_dataset
+from hipstudy.config.case import Case
+from hipstudy.solver import kernel as k
+from hipstudy.solver.integrate import LYAPUNOV_VELOCITY_SCALE_HZ, Stepper, integrate
+from hipstudy.solver.simulate import lyapunov_settings, trajectory_dataset
 
 
 def _best_of(n: int, fn):
@@ -34,25 +41,56 @@ def _best_of(n: int, fn):
     return best, value
 
 
+def twin_exponent(case: Case, interval_s: float, perturbation_m: float = 1e-10) -> float:
+    """Two-trajectory largest exponent [1/s] (cross-check only; first 10 % not averaged)."""
+    ref, twin = Stepper(case, 0), Stepper(case, 0)
+    twin.state[k.S_X] += perturbation_m
+    index = [k.S_X, k.S_Y, k.S_VX, k.S_VY]
+    scale = np.array([case.clearance_m] * 2
+                     + [case.clearance_m * 2 * np.pi * LYAPUNOV_VELOCITY_SCALE_HZ] * 2)
+
+    def distance():
+        return float(np.linalg.norm((twin.state[index] - ref.state[index]) / scale))
+
+    d0, growth, counted, t = distance(), 0.0, 0, 0.0
+    while t < case.duration_s - 1e-12:
+        t = min(t + interval_s, case.duration_s)
+        if not (ref.run_until(t, np.inf) and twin.run_until(t, np.inf)):
+            return np.nan
+        d = distance()
+        if t > 0.1 * case.duration_s:
+            growth, counted = growth + np.log(d / d0), counted + 1
+        twin.state[index] = ref.state[index] + (twin.state[index] - ref.state[index]) * d0 / d
+        twin.counters[k.C_STARTED] = 0
+    return growth / (counted * interval_s)
+
+
 def measure_case(overrides: list[str], repeats: int = 3) -> dict[str, float]:
-    """Simulation, Lyapunov-twin and data-analysis wall times [s] of one case."""
+    """Simulation, tangent-linear Lyapunov/Floquet and data-analysis wall times [s]."""
     cfg = hipstudy.compose(overrides)
     case = build_case(cfg)
     hipstudy.simulate(cfg)  # compile / warm everything
+    settings = lyapunov_settings(cfg)
+    lambda_only = replace(settings, floquet_cycles=0)
     sim_s, run = _best_of(repeats, lambda: integrate(case))
-    settings = LyapunovSettings(float(cfg.analysis.lyapunov_interval_s),
-                                float(cfg.analysis.lyapunov_perturbation_m))
-    twin_s, twin_run = _best_of(repeats, lambda: integrate(case, lyapunov=settings))
-    ds = trajectory_dataset(case, twin_run)
-    analysis_s, _ = _best_of(repeats, lambda: analyse_case(
-        ds.copy(), cfg, twin_run.lyapunov_exponent_per_s, twin_run.lyapunov_intervals))
+    lam_s, lam_run = _best_of(repeats, lambda: integrate(case, lyapunov=lambda_only))
+    floquet_s, floquet_run = _best_of(repeats, lambda: integrate(case, lyapunov=settings))
+    ds = trajectory_dataset(case, floquet_run)
+    analysis_s, _ = _best_of(repeats, lambda: analyse_case(ds.copy(), cfg))
     return {
         "simulation_s": sim_s,
-        "lyapunov_twin_extra_s": twin_s - sim_s,
+        "lyapunov_s": lam_s,
+        "lyapunov_floquet_s": floquet_s,
+        "lyapunov_over_simulation": lam_s / sim_s,
+        "lyapunov_floquet_over_simulation": floquet_s / sim_s,
+        "lyapunov_exponent_per_s": lam_run.lyapunov_exponent_per_s,
+        "lyapunov_ci_halfwidth_per_s": lam_run.lyapunov_ci_halfwidth_per_s,
+        "floquet_exponent_per_s": floquet_run.floquet_exponent_per_s(1),
+        "twin_exponent_per_s": twin_exponent(case, settings.interval_s),
         "analysis_s": analysis_s,
         "analysis_over_simulation": analysis_s / sim_s,
-        "twin_over_simulation": (twin_s - sim_s) / sim_s,
         "steps": run.accepted_steps + run.rejected_steps,
+        "steps_with_tangent": lam_run.accepted_steps + lam_run.rejected_steps,
     }
 
 
@@ -72,13 +110,17 @@ def main() -> None:
     if args.json:
         print(json.dumps(results, indent=2))
         return
-    print(f"{'case':<16}{'sim [s]':>10}{'twin +[s]':>11}{'analysis [s]':>14}"
-          f"{'analysis/sim':>14}{'twin/sim':>10}")
+    print(f"{'case':<16}{'sim [s]':>9}{'+λ1 [s]':>9}{'+λ1+M [s]':>10}{'λ1/sim':>8}"
+          f"{'λ1+M/sim':>9}{'λ1±CI [1/s]':>16}{'ln|μ|/T':>9}{'twin':>8}"
+          f"{'analysis [s]':>13}{'an./sim':>8}")
     for name, r in results.items():
         if isinstance(r, dict):
-            print(f"{name:<16}{r['simulation_s']:>10.3f}{r['lyapunov_twin_extra_s']:>11.3f}"
-                  f"{r['analysis_s']:>14.3f}{r['analysis_over_simulation']:>14.2f}"
-                  f"{r['twin_over_simulation']:>10.2f}")
+            ci = f"{r['lyapunov_exponent_per_s']:.1f}±{r['lyapunov_ci_halfwidth_per_s']:.1f}"
+            print(f"{name:<16}{r['simulation_s']:>9.3f}{r['lyapunov_s']:>9.3f}"
+                  f"{r['lyapunov_floquet_s']:>10.3f}{r['lyapunov_over_simulation']:>8.2f}"
+                  f"{r['lyapunov_floquet_over_simulation']:>9.2f}{ci:>16}"
+                  f"{r['floquet_exponent_per_s']:>9.1f}{r['twin_exponent_per_s']:>8.1f}"
+                  f"{r['analysis_s']:>13.3f}{r['analysis_over_simulation']:>8.2f}")
     print(f"classify_series on 50 000 logistic samples: {classify_s * 1e3:.0f} ms")
 
 

@@ -65,7 +65,8 @@ def test_single_case_run_prints_the_summary(tmp_path):
                   "stick / slip", "response", "steps", "wall time"):
         assert label in done.stdout
     ds = open_study(store)
-    assert ds.status.item() == "ok" and set(ds.sizes) == {"time", "peak"}
+    assert ds.status.item() == "ok"
+    assert set(ds.sizes) == {"time", "peak", "cycle", "period", "exponent"}
     shown = float(done.stdout.split("max penetration")[1].split("µm")[0])
     assert shown == pytest.approx(float(ds.max_penetration) * 1e6, rel=1e-3)  # 4 digits
 

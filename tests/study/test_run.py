@@ -42,7 +42,8 @@ def test_study_file_and_multirun_give_the_same_store(grid_store, tmp_path, studi
     assert done.returncode == 0, done.stderr
     assert "4 ok, 0 failed, 0 skipped" in done.stdout
     a, b = open_study(grid_store), open_study(store)
-    assert dict(a.sizes) == {"cup_radius_mm": 2, "friction": 2, "time": 251, "peak": 5}
+    assert dict(a.sizes) == {"cup_radius_mm": 2, "friction": 2, "time": 251, "peak": 5,
+                             "cycle": 20, "period": 1, "exponent": 1}
     assert_same_results(a, b)
     resumed = run_cli(["run", "-m", "implant.cup_radius_mm=25,16", "friction=dry,low",
                        "--no-progress", *TINY, f"study.store={grid_store}"], tmp_path)

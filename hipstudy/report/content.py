@@ -23,7 +23,7 @@ MODEL_SUMMARY = (
     "The head acceleration is read as the squeak (peaks of its spectrum in the audible band), "
     "stick/slip is contact with sliding below a threshold, and the tangential acceleration "
     "with the model's Lyapunov exponent classifies the response as periodic, quasi-periodic, "
-    "chaotic or unresolved (two-trajectory Lyapunov exponent, 0-1 test, stroboscopic "
+    "chaotic or unresolved (tangent-linear Lyapunov exponent, 0-1 test, stroboscopic "
     "periodicity).",
 )
 """The model in two sentences."""

@@ -149,7 +149,7 @@ def write_html(content: ReportContent, path: Path) -> Path:
     out.append('<h2 id="results">Results</h2>')
     out.append('<p class="note">One row per case. Squeak peaks are those of the head '
                "acceleration (ẍ and ÿ merged); the class evidence is the classifier's reason, "
-               "λ₁ the two-trajectory Lyapunov exponent and K the 0-1 test statistic.</p>")
+               "λ₁ the tangent-linear Lyapunov exponent and K the 0-1 test statistic.</p>")
     for study in content.studies:
         if several:
             out.append(f"<h3>{escape(study.name)}</h3>")

@@ -151,7 +151,7 @@ class Stepper:
     case : Case
         The case.
     n_samples : int
-        Rows of the uniform output grid to fill (0: no output, e.g. a Lyapunov twin).
+        Rows of the uniform output grid to fill (0: no output, e.g. a perturbed copy).
     tableau : Tableau
         The embedded Runge-Kutta pair.
     n_tangent : int

@@ -1,5 +1,7 @@
 """Guards end a case as failed with its reason, and stop exactly where they say."""
 
+import numpy as np
+
 import hipstudy
 
 
@@ -17,6 +19,16 @@ def test_wall_time_limit_fails_the_case_with_its_reason():
     ds = hipstudy.simulate(["solver.wall_time_limit_s=1e-6"], analyse=False)
     assert ds["status"].item() == "failed"
     assert "solver.wall_time_limit_s" in ds["error"].item()
+
+
+def test_wall_time_limit_holds_with_the_tangent_equations():
+    # The tangent-linear path runs in the same budgeted kernel calls (20 000 attempts,
+    # ~30 ms with λ₁): the guard ends a 20-cycle case (~6 s with λ₁ and the monodromy
+    # matrix) given 0.2 s; λ₁ and the multiplier of a failed case are NaN.
+    ds = hipstudy.simulate(["solver.cycles=20", "solver.wall_time_limit_s=0.2"])
+    assert ds["status"].item() == "failed"
+    assert "solver.wall_time_limit_s" in ds["error"].item()
+    assert np.isnan(ds["lyapunov_exponent"].item()) and np.isnan(ds["floquet_multiplier"])
 
 
 def test_min_step_guard_and_nan_after_the_failure():

@@ -19,6 +19,7 @@ from hipstudy.solver.integrate import (
     Stepper,
     integrate,
 )
+from hipstudy.solver.simulate import lyapunov_settings
 
 
 def _case(overrides):
@@ -187,16 +188,16 @@ def test_monodromy_matches_finite_differences(oscillating):
 @pytest.mark.slow
 def test_friction_map_point_is_a_stable_periodic_orbit():
     # Issue #11: c = 0.02 mm, μ_d/μ_s = 0.3/0.45 over 20 cycles. The two-trajectory method
-    # read +69 1/s here while the section repeats to 1e-14 m. Measured: λ₁ = -11.41 ± 0.58
-    # 1/s (19 one-cycle batches), |μ_max| = 1.10e-5, ln|μ_max|/T = -11.41 1/s.
-    case = _case(["implant.cup_radius_mm=25", "initial=top_relative", "friction=dry",
-                  "friction.dynamic=0.3", "friction.static=0.45", "implant.clearance_mm=0.02",
-                  "solver.cycles=20"])
-    run = integrate(case, lyapunov=LyapunovSettings(0.005), section_cycles=20)
+    # read +69 1/s here while the section repeats to 1e-14 m. Measured: λ₁ = -11.39 ± 0.58
+    # 1/s (19 one-cycle batches), |μ_max| = 1.14e-5, ln|μ_max|/T = -11.39 1/s.
+    cfg = hipstudy.compose(["implant.cup_radius_mm=25", "initial=top_relative",
+                            "friction=dry", "friction.dynamic=0.3", "friction.static=0.45",
+                            "implant.clearance_mm=0.02", "solver.cycles=20"])
+    run = integrate(build_case(cfg), lyapunov=lyapunov_settings(cfg), section_cycles=20)
     lam, half = run.lyapunov_exponent_per_s, run.lyapunov_ci_halfwidth_per_s
     assert lam + half < 0.0
     # Both are averages of the same tangent maps once the transient has gone (the orbit
     # is periodic from the second cycle on): within the interval.
     assert abs(lam - run.floquet_exponent_per_s(1)) <= half
-    # The section repeats to the solver's precision (~1e-14 m) after the first cycle.
+    # The section repeats to the solver's precision after the first cycle (measured 5.5e-14 m).
     assert np.abs(np.diff(run.section[1:, :2], axis=0)).max() < 1e-13

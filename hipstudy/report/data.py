@@ -20,7 +20,7 @@ import yaml
 from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ
 from hipstudy.errors import StoreError
 
-PER_CASE_DIMS = ("time", "peak")
+PER_CASE_DIMS = ("time", "peak", "cycle", "period", "exponent")
 """Dimensions that belong to one case; every other dimension is a grid axis."""
 
 REQUIRED_VARIABLES = ("status", "max_penetration", "dominant_frequency")

@@ -14,7 +14,12 @@ Per accepted step the kernel
 * writes every output sample that falls in the step by quintic Hermite interpolation of
   the position from (q, q̇, q̈) at both ends (local error O(h^6) in position, O(h^5) in
   velocity: at least the order of the 4th-order pair member), then evaluates the
-  right-hand side at the sample for the accelerations and forces.
+  right-hand side at the sample for the accelerations and forces;
+* optionally (tangent vectors passed in) integrates the tangent-linear equations on the
+  same steps and stages, with the onset saltation and Gram-Schmidt renormalisation, for
+  Lyapunov exponents and monodromy matrices (see :func:`advance`); with no tangent
+  vectors none of that code runs and the arithmetic is that of the plain kernel, which
+  ``benchmarks/c/hip_rkf45.c`` mirrors.
 
 Compilation choices (measured by ``benchmarks/kernel.py``): ``error_model="numpy"``, so a
 division does not carry a Python ZeroDivisionError check (a non-finite step is caught by

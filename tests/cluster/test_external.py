@@ -39,7 +39,8 @@ def test_study_through_an_external_scheduler(dask_processes, tmp_path):
     assert "(2 workers)" in done.stdout
     assert "4 ok, 0 failed, 0 skipped" in done.stdout
     ds = open_study(store)
-    assert dict(ds.sizes) == {"cup_radius_mm": 2, "friction": 2, "time": 251, "peak": 5}
+    assert dict(ds.sizes) == {"cup_radius_mm": 2, "friction": 2, "time": 251, "peak": 5,
+                              "cycle": 20, "period": 1, "exponent": 1}
     assert (ds.status.values == "ok").all()
     # Written by the workers, not the driver: both ran cases (load balance over 4 tasks
     # may leave one idle only if it joined late, which start_dask rules out by waiting).

@@ -137,14 +137,14 @@ def test_floquet_multiplier_is_the_section_contraction(oscillating):
     n = np.flatnonzero(linear)
     slope = np.polyfit(n, np.log(size[n]), 1)[0]
     # The dominant multipliers are a complex pair (a rotation of ~90° per cycle), so |Δ_n|
-    # wobbles about the geometric decay: a fit over the 6 linear cycles measured 0.508
-    # against |μ_max| = 0.502 (1.3 %); 5 % is asked.
+    # wobbles about the geometric decay: a fit over the 6 linear cycles measured 0.507
+    # against |μ_max| = 0.502 (1.0 %); 5 % is asked.
     assert np.exp(slope) == pytest.approx(mu, rel=0.05)
     # Sharper: the monodromy matrix predicts each section step from the one before.
     m = run.monodromy[-1][:4, :4]
     predicted = steps[n[:-1]] @ m.T
     error = np.linalg.norm(_scaled(case, predicted - steps[n[:-1] + 1]), axis=1)
-    # Measured: <= 0.5 % of the step (the steps still carry ~1e-3 nonlinearity).
+    # Measured: 0.7 % falling to 3e-5 as the steps shrink from 1e-7 m (nonlinearity).
     assert np.all(error <= 0.02 * size[n[:-1] + 1])
     # And Benettin's λ₁ agrees with ln|μ_max| / T within its confidence interval.
     lam, half = run.lyapunov_exponent_per_s, run.lyapunov_ci_halfwidth_per_s

@@ -14,7 +14,12 @@ Per accepted step the kernel
 * writes every output sample that falls in the step by quintic Hermite interpolation of
   the position from (q, q̇, q̈) at both ends (local error O(h^6) in position, O(h^5) in
   velocity: at least the order of the 4th-order pair member), then evaluates the
-  right-hand side at the sample for the accelerations and forces.
+  right-hand side at the sample for the accelerations and forces;
+* optionally (tangent vectors passed in) integrates the tangent-linear equations on the
+  same steps and stages, with the onset saltation and Gram-Schmidt renormalisation, for
+  Lyapunov exponents and monodromy matrices (see :func:`advance`); with no tangent
+  vectors none of that code runs and the arithmetic is that of the plain kernel, which
+  ``benchmarks/c/hip_rkf45.c`` mirrors.
 
 Compilation choices (measured by ``benchmarks/kernel.py``): ``error_model="numpy"``, so a
 division does not carry a Python ZeroDivisionError check (a non-finite step is caught by
@@ -30,8 +35,8 @@ import math
 import numpy as np
 from numba import njit
 
-from hipstudy.physics.contact import normal_force
-from hipstudy.physics.friction import friction_coefficient
+from hipstudy.physics.contact import normal_force, normal_force_gradient
+from hipstudy.physics.friction import friction_coefficient, friction_coefficient_slope
 from hipstudy.physics.gait import profile_at
 
 # Indices into the float64 parameter vector.
@@ -85,6 +90,21 @@ CHANNELS = (
 )
 N_CHANNELS = len(CHANNELS)
 
+# Tangent-linear extension (see :func:`advance`): a tangent vector has the components
+# (x, y, vx, vy, δ̇⁻) of the extended state; a Jacobian row block is ∂(ẍ, ÿ)/∂(extended state).
+N_TANGENT = 5
+N_JACOBIAN = 10  # ∂ẍ/∂(x, y, vx, vy, δ̇⁻), then ∂ÿ/∂(...)
+# Indices into the float64 tangent control vector.
+T_NEXT_RENORM = 0  # time of the next renormalisation [s]
+T_INTERVAL = 1  # renormalisation interval [s]
+T_ROW = 2  # next row of the growth log
+T_RENORMALISED = 3  # how many leading tangent vectors are orthonormalised (Benettin)
+T_SCALE_POSITION = 4  # position scale of the tangent norm [m]
+T_SCALE_VELOCITY = 5  # velocity scale of the tangent norm [m/s]
+T_FORGET = 6  # at the first renormalisation from this time [s], w_δ̇⁻ of those vectors := 0
+T_RTOL = 7  # relative tolerance of the tangent vectors' local error
+N_TANGENT_CONTROL = 8
+
 # Status codes returned by :func:`advance`.
 STATUS_DONE = 0
 STATUS_BUDGET = 1
@@ -133,6 +153,77 @@ def right_hand_side(t, x, y, vx, vy, impact_v, p, knots, values, slopes, period,
     ax = (fx - fn * nx - ft * tx) * inv_m
     ay = (fy - fn * ny - ft * ty) * inv_m - p[P_GRAVITY]
     return ax, ay, delta, delta_rate, fn, ft, mu, vt, fx, fy, omega
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def acceleration_jacobian(x, y, vx, vy, impact_v, delta, delta_rate, fn, ft, mu, vt, p, jac,
+                          row):
+    """∂(ẍ, ÿ)/∂(x, y, vx, vy, δ̇⁻) at a state whose contact quantities are known.
+
+    Writes ``jac[row, 0:5]`` = ∂ẍ/∂(x, y, vx, vy, δ̇⁻) [1/s^2, 1/s^2, 1/s, 1/s, 1/s] and
+    ``jac[row, 5:10]`` the same for ÿ. ``delta`` ... ``vt`` are what
+    :func:`right_hand_side` returned at this state, so the Jacobian is that of the
+    right-hand side actually integrated, including its trial δ̇⁻ = max(δ̇, floor) for a
+    penetrating state out of an episode (``impact_v`` = 0). With n = q/r and t = k × n:
+    dn = t (t·dq)/r, dt = -n (t·dq)/r, dδ = n·dq, dδ̇ = (t·v)(t·dq)/r + n·dv and
+    dv_t = -(n·v)(t·dq)/r + t·dv; f_t = μ(v_t) f_n.
+    """
+    if delta <= 0.0:
+        for i in range(N_JACOBIAN):
+            jac[row, i] = 0.0
+        return
+    r = delta + p[P_CLEARANCE]
+    nx = x / r
+    ny = y / r
+    tx = -ny
+    ty = nx
+    floor = p[P_IMPACT_FLOOR]
+    if impact_v > 0.0:
+        iv = max(impact_v, floor)
+        iv_follows_rate = False
+        iv_is_state = impact_v > floor
+    else:
+        iv = max(delta_rate, floor)
+        iv_follows_rate = delta_rate > floor
+        iv_is_state = False
+    d_delta, d_rate, d_iv = normal_force_gradient(delta, delta_rate, iv, p[P_STIFFNESS],
+                                                  p[P_RESTITUTION])
+    slope = fn * friction_coefficient_slope(
+        vt, int(p[P_FRICTION_LAW]), p[P_MU_STATIC], p[P_MU_DYNAMIC], p[P_STRIBECK_V],
+        p[P_REGULARIZATION_V])
+    # dδ̇ = (t·v/r)(t·dq) + n·dv and dv_t = -(n·v/r)(t·dq) + t·dv; written out per component.
+    inv_m = 1.0 / p[P_MASS]
+    geo_x = (ft * nx - fn * tx) / r
+    geo_y = (ft * ny - fn * ty) / r
+    tv_r = (tx * vx + ty * vy) / r
+    nv_r = delta_rate / r
+    if iv_follows_rate:
+        d_rate += d_iv
+    rate_tq = d_rate * tv_r
+    slip_tq = -slope * nv_r
+    # x, y: dfn = d_delta n_k + d_rate tv_r t_k, dft = mu dfn + slope (-nv_r t_k)
+    dfn = d_delta * nx + rate_tq * tx
+    dft = mu * dfn + slip_tq * tx
+    jac[row, 0] = (-nx * dfn - tx * dft + geo_x * tx) * inv_m
+    jac[row, 5] = (-ny * dfn - ty * dft + geo_y * tx) * inv_m
+    dfn = d_delta * ny + rate_tq * ty
+    dft = mu * dfn + slip_tq * ty
+    jac[row, 1] = (-nx * dfn - tx * dft + geo_x * ty) * inv_m
+    jac[row, 6] = (-ny * dfn - ty * dft + geo_y * ty) * inv_m
+    # vx, vy: dfn = d_rate n_k, dft = mu dfn + slope t_k
+    dfn = d_rate * nx
+    dft = mu * dfn + slope * tx
+    jac[row, 2] = (-nx * dfn - tx * dft) * inv_m
+    jac[row, 7] = (-ny * dfn - ty * dft) * inv_m
+    dfn = d_rate * ny
+    dft = mu * dfn + slope * ty
+    jac[row, 3] = (-nx * dfn - tx * dft) * inv_m
+    jac[row, 8] = (-ny * dfn - ty * dft) * inv_m
+    # δ̇⁻: only through the damping, and only where it is the episode's state.
+    dfn = d_iv if iv_is_state else 0.0
+    dft = mu * dfn
+    jac[row, 4] = (-nx * dfn - tx * dft) * inv_m
+    jac[row, 9] = (-ny * dfn - ty * dft) * inv_m
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -200,10 +291,161 @@ def _hermite5(s, h, q0, v0, a0, q1, v1, a1):
     return q, v
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tangent_stage(s, h, tab_a, tangent, tangent_stages, jac):
+    """Stage ``s`` of every tangent vector: W_s = w + h Σ a_sj L_j, L_s = (W_v, J_s W_s)."""
+    for i in range(tangent.shape[0]):
+        wx = tangent[i, 0]
+        wy = tangent[i, 1]
+        wvx = tangent[i, 2]
+        wvy = tangent[i, 3]
+        wd = tangent[i, 4]
+        for j in range(s):
+            a = tab_a[s, j] * h
+            if a != 0.0:
+                wx += a * tangent_stages[j, i, 0]
+                wy += a * tangent_stages[j, i, 1]
+                wvx += a * tangent_stages[j, i, 2]
+                wvy += a * tangent_stages[j, i, 3]
+        tangent_stages[s, i, 0] = wvx
+        tangent_stages[s, i, 1] = wvy
+        tangent_stages[s, i, 2] = (jac[s, 0] * wx + jac[s, 1] * wy + jac[s, 2] * wvx
+                                   + jac[s, 3] * wvy + jac[s, 4] * wd)
+        tangent_stages[s, i, 3] = (jac[s, 5] * wx + jac[s, 6] * wy + jac[s, 7] * wvx
+                                   + jac[s, 8] * wvy + jac[s, 9] * wd)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tangent_error(h, tab_e, tangent, tangent_stages, control, rtol):
+    """Largest embedded error estimate of a tangent vector over rtol times its norm."""
+    inv_q = 1.0 / control[T_SCALE_POSITION]
+    inv_v = 1.0 / control[T_SCALE_VELOCITY]
+    worst = 0.0
+    for i in range(tangent.shape[0]):
+        ex = 0.0
+        ey = 0.0
+        evx = 0.0
+        evy = 0.0
+        for s in range(tab_e.size):
+            e = tab_e[s] * h
+            ex += e * tangent_stages[s, i, 0]
+            ey += e * tangent_stages[s, i, 1]
+            evx += e * tangent_stages[s, i, 2]
+            evy += e * tangent_stages[s, i, 3]
+        size = ((tangent[i, 0] * inv_q) ** 2 + (tangent[i, 1] * inv_q) ** 2
+                + (tangent[i, 2] * inv_v) ** 2 + (tangent[i, 3] * inv_v) ** 2)
+        error = (ex * inv_q) ** 2 + (ey * inv_q) ** 2 + (evx * inv_v) ** 2 + (evy * inv_v) ** 2
+        if size > 0.0:
+            worst = max(worst, math.sqrt(error / size) / rtol)
+    return worst
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _tangent_update(h, tab_b, tangent, tangent_stages):
+    """w ← w + h Σ b_s L_s for every tangent vector (an accepted step)."""
+    for i in range(tangent.shape[0]):
+        for s in range(tab_b.size):
+            b = tab_b[s] * h
+            tangent[i, 0] += b * tangent_stages[s, i, 0]
+            tangent[i, 1] += b * tangent_stages[s, i, 1]
+            tangent[i, 2] += b * tangent_stages[s, i, 2]
+            tangent[i, 3] += b * tangent_stages[s, i, 3]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _onset_saltation(x, y, vx, vy, ax, ay, onset_rate, floor, tangent):
+    """Map the tangent vectors through the saltation matrix of a contact onset.
+
+    Event h(s) = |q| - c, ∇h = (n, 0, 0, 0), ∇h·F⁻ = δ̇ (the onset rate); reset
+    g: δ̇⁻ := max(n·v, floor). F⁺ = F⁻ (f_n = 0 at δ = 0, and δ̇⁻' = 0 on both sides), so
+    S = D_g + (F⁺ - D_g F⁻) ∇hᵀ / δ̇ differs from the identity only in its δ̇⁻ row:
+    (D_g F⁻)_δ̇⁻ = δ̈ = (t·v)²/r + n·a, hence w_δ̇⁻ = (t·v)(t·w_q)/r + n·w_v - (δ̈/δ̇) n·w_q.
+    When the floor sets δ̇⁻ its row of D_g and of D_g F⁻ vanish, so w_δ̇⁻ = 0. The state
+    is the accepted step's end (up to ``onset_tolerance_m`` deep), ``onset_rate`` the
+    kernel's estimate of δ̇ at δ = 0.
+    """
+    if onset_rate <= floor:
+        for i in range(tangent.shape[0]):
+            tangent[i, 4] = 0.0
+        return
+    r = math.sqrt(x * x + y * y)
+    nx = x / r
+    ny = y / r
+    tv = -ny * vx + nx * vy
+    accel = tv * tv / r + nx * ax + ny * ay
+    for i in range(tangent.shape[0]):
+        nq = nx * tangent[i, 0] + ny * tangent[i, 1]
+        tq = -ny * tangent[i, 0] + nx * tangent[i, 1]
+        tangent[i, 4] = (tv * tq / r + nx * tangent[i, 2] + ny * tangent[i, 3]
+                         - accel / onset_rate * nq)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _renormalise(t, tangent, control, growth):
+    """Orthonormalise the leading tangent vectors (modified Gram-Schmidt), log the stretch."""
+    n = int(control[T_RENORMALISED])
+    row = int(control[T_ROW])
+    if t >= control[T_FORGET]:
+        # Perturb (q, v) from here on, not the memory δ̇⁻ of an episode begun earlier: in an
+        # episode that never ends δ̇⁻ is a constant of the motion whose direction is neutral
+        # (exponent 0), which would hide the exponents of the (q, v) dynamics.
+        for i in range(n):
+            tangent[i, 4] = 0.0
+        control[T_FORGET] = math.inf
+    inv_q2 = 1.0 / (control[T_SCALE_POSITION] * control[T_SCALE_POSITION])
+    inv_v2 = 1.0 / (control[T_SCALE_VELOCITY] * control[T_SCALE_VELOCITY])
+    for i in range(n):
+        for j in range(i):
+            dot = ((tangent[i, 0] * tangent[j, 0] + tangent[i, 1] * tangent[j, 1]) * inv_q2
+                   + (tangent[i, 2] * tangent[j, 2] + tangent[i, 3] * tangent[j, 3]) * inv_v2)
+            for c in range(N_TANGENT):
+                tangent[i, c] -= dot * tangent[j, c]
+        norm = math.sqrt((tangent[i, 0] * tangent[i, 0] + tangent[i, 1] * tangent[i, 1]) * inv_q2
+                         + (tangent[i, 2] * tangent[i, 2] + tangent[i, 3] * tangent[i, 3]) * inv_v2)
+        if row < growth.shape[0]:
+            growth[row, 1 + i] = math.log(norm)
+        if norm > 0.0:
+            for c in range(N_TANGENT):
+                tangent[i, c] /= norm
+    if row < growth.shape[0]:
+        growth[row, 0] = t
+        control[T_ROW] = row + 1
+    control[T_NEXT_RENORM] += control[T_INTERVAL]
+    if control[T_NEXT_RENORM] <= t:
+        control[T_NEXT_RENORM] = t + control[T_INTERVAL]
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
-            tab_a, tab_b, tab_e, tab_c, stages, state, counters, out):
+            tab_a, tab_b, tab_e, tab_c, stages, state, counters, out,
+            tangent, tangent_stages, jac, control, growth):
     """Integrate from ``state`` to ``t_end`` [s] or until ``step_budget`` steps are spent.
+
+    With tangent vectors (``tangent`` has rows) the kernel also integrates the
+    tangent-linear (variational) equations w' = J(t, s) w of the extended state
+    s = (x, y, vx, vy, δ̇⁻) on the reference's own accepted steps: each tangent stage uses
+    the Jacobian at the reference stage state, so w is propagated by the derivative of
+    the Runge-Kutta map itself. δ̇⁻ has zero derivative; at an accepted step that starts
+    a contact episode each w passes through the saltation matrix of the onset
+    h = |q| - c = 0 (only its δ̇⁻ row differs from the identity, because f_n = 0 at δ = 0:
+    w_δ̇⁻ = dδ̇ - (δ̈/δ̇) n·w_q, or 0 when the floor sets δ̇⁻), and where the step ends out
+    of contact w_δ̇⁻ = 0 (δ̇⁻ is reset to 0 and the force does not depend on it). The first
+    ``control[T_RENORMALISED]`` vectors are orthonormalised (modified Gram-Schmidt in the
+    norm with position and velocity scales ``control[T_SCALE_*]``; δ̇⁻ does not count) at
+    the first accepted step at or after ``control[T_NEXT_RENORM]``, and the log of each
+    vector's stretch is written to ``growth``; at the first of these from
+    ``control[T_FORGET]`` their δ̇⁻ components are set to 0 (see :func:`_renormalise`);
+    the other vectors are only propagated (a monodromy matrix).
+
+    The tangent vectors take part in the step-size control: a step is accepted only if
+    each vector's embedded error estimate is below ``control[T_RTOL]`` times its norm
+    (scales as above), as CVODES does for sensitivities with ``errconS``. Without it the linearised
+    map of steps chosen for the reference alone is not the tangent flow: in stick-slip
+    the local growth rates reach ±1e5-1e6 1/s (the Stribeck slope and the regularised
+    stick), the reference's steps sit at their stability limit, and the tangent grew at
+    +100 1/s on an orbit whose section repeats to 1e-14 m. So with tangent vectors the
+    steps (and samples) can differ from the plain run's within the solver tolerance; the
+    plain path (no rows) is untouched.
 
     Parameters
     ----------
@@ -225,6 +467,17 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         Step counters and the next output row, updated in place.
     out : ndarray (n_samples, N_CHANNELS)
         Output samples on the uniform grid ``row * p[P_SAMPLE_DT]``; may have 0 rows.
+    tangent : ndarray (n_vectors, N_TANGENT)
+        Tangent vectors [m, m, m/s, m/s, m/s per unit], updated in place; 0 rows: none.
+    tangent_stages : ndarray (n_stages, >= n_vectors, 4)
+        Work array for the tangent stage derivatives.
+    jac : ndarray (n_stages, N_JACOBIAN)
+        Work array for the stage Jacobians; row 0 holds the current point's (kept between
+        calls).
+    control : ndarray (N_TANGENT_CONTROL,)
+        Renormalisation control (``T_*`` indices), updated in place.
+    growth : ndarray (n_rows, 1 + n_renormalised)
+        Per renormalisation: its time [s], then the log stretch of each vector [-].
 
     Returns
     -------
@@ -245,10 +498,14 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
     vy = state[S_VY]
     h = state[S_STEP]
     impact_v = state[S_IMPACT_V]
+    n_vec = tangent.shape[0]
     if counters[C_STARTED] == 0:
-        ax, ay, _, _, _, _, _, _, _, _, _ = right_hand_side(
+        ax, ay, delta0, rate0, fn0, ft0, mu0, vt0, _, _, _ = right_hand_side(
             t, x, y, vx, vy, impact_v, p, knots, values, slopes, period, omega_sine)
         counters[C_RHS] += 1
+        if n_vec > 0:
+            acceleration_jacobian(x, y, vx, vy, impact_v, delta0, rate0, fn0, ft0, mu0, vt0,
+                                  p, jac, 0)
         state[S_AX] = ax
         state[S_AY] = ay
         counters[C_STARTED] = 1
@@ -288,6 +545,8 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         stages[0, 1] = vy
         stages[0, 2] = ax
         stages[0, 3] = ay
+        if n_vec > 0:
+            _tangent_stage(0, h, tab_a, tangent, tangent_stages, jac)
         for s in range(1, n_stages):
             sx = x
             sy = y
@@ -300,9 +559,13 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
                     sy += a * stages[j, 1]
                     svx += a * stages[j, 2]
                     svy += a * stages[j, 3]
-            sax, say, _, _, _, _, _, _, _, _, _ = right_hand_side(
+            sax, say, sdelta, srate, sfn, sft, smu, svt, _, _, _ = right_hand_side(
                 t + tab_c[s] * h, sx, sy, svx, svy, impact_v, p, knots, values, slopes,
                 period, omega_sine)
+            if n_vec > 0:
+                acceleration_jacobian(sx, sy, svx, svy, impact_v, sdelta, srate, sfn, sft,
+                                      smu, svt, p, jac, s)
+                _tangent_stage(s, h, tab_a, tangent, tangent_stages, jac)
             stages[s, 0] = svx
             stages[s, 1] = svy
             stages[s, 2] = sax
@@ -333,6 +596,9 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             abs(evx) / (atol_v + rtol * max(abs(vx), abs(nvx))),
             abs(evy) / (atol_v + rtol * max(abs(vy), abs(nvy))),
         )
+        if n_vec > 0:
+            err = max(err, _tangent_error(h, tab_e, tangent, tangent_stages, control,
+                                          control[T_RTOL]))
         if not math.isfinite(err):
             if h <= p[P_MIN_STEP]:
                 status = STATUS_NONFINITE
@@ -359,6 +625,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         # Accept.
         t_new = t_stop if lands else t + h
         old_impact_v = impact_v
+        onset_rate_raw = 0.0
         if new_delta > 0.0:
             if impact_v == 0.0:
                 n_r = math.sqrt(nx_ * nx_ + ny_ * ny_)
@@ -373,13 +640,26 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
                     onset_sq = old_rate * old_rate + frac * (
                         onset_rate * onset_rate - old_rate * old_rate)
                     onset_rate = math.sqrt(onset_sq) if onset_sq > 0.0 else 0.0
+                onset_rate_raw = onset_rate
                 impact_v = max(onset_rate, p[P_IMPACT_FLOOR])
                 counters[C_IMPACTS] += 1
         else:
             impact_v = 0.0
-        nax, nay, _, _, _, _, _, _, _, _, _ = right_hand_side(
+        nax, nay, ndelta, nrate, nfn, nft, nmu, nvt, _, _, _ = right_hand_side(
             t_new, nx_, ny_, nvx, nvy, impact_v, p, knots, values, slopes, period, omega_sine)
         counters[C_RHS] += 1
+        if n_vec > 0:
+            _tangent_update(h, tab_b, tangent, tangent_stages)
+            acceleration_jacobian(nx_, ny_, nvx, nvy, impact_v, ndelta, nrate, nfn, nft, nmu,
+                                  nvt, p, jac, 0)
+            if impact_v == 0.0:
+                for i in range(n_vec):
+                    tangent[i, 4] = 0.0
+            elif old_impact_v == 0.0:
+                _onset_saltation(nx_, ny_, nvx, nvy, nax, nay, onset_rate_raw,
+                                 p[P_IMPACT_FLOOR], tangent)
+            if t_new >= control[T_NEXT_RENORM]:
+                _renormalise(t_new, tangent, control, growth)
         # Dense output on the uniform grid inside (t, t_new].
         row = counters[C_NEXT_SAMPLE]
         sample_iv = old_impact_v if old_impact_v > 0.0 else impact_v

@@ -71,13 +71,13 @@ def _format_single(ds: object) -> list[str]:
         rows.append(("stick / slip", f"{value('stick_fraction'):.3f} / "
                                      f"{value('slip_fraction'):.3f} of the contact time"))
     if has("response_class"):
-        evidence = [f"{sym} = {value(name):.4g}{unit}"
-                    for sym, name, unit in (("λ", "lyapunov_exponent", " 1/s"), ("K", "k_01", ""))
-                    if has(name) and np.isfinite(value(name))]
-        text = str(ds.response_class.values.item())
-        rows.append(("response", text + (f" ({', '.join(evidence)})" if evidence else "")))
-        if has("classification_reason"):
-            rows.append(("evidence", str(ds.classification_reason.values.item())))
+        # One line a user can act on: the class and its evidence in units (the reason
+        # starts with the class when it is one, e.g. "periodic, period 1 gait cycle, ...").
+        label = str(ds.response_class.values.item())
+        reason = str(ds.classification_reason.values.item()) if has("classification_reason") \
+            else ""
+        rows.append(("response", reason if reason.startswith(label) else
+                     f"{label}: {reason}" if reason else label))
     if has("accepted_steps"):
         rows.append(("steps", f"{value('accepted_steps'):.0f} accepted, "
                               f"{value('rejected_steps'):.0f} rejected"))

@@ -5,3 +5,6 @@ period_s: 1.0
 flexion_mean_deg: 3.5
 flexion_amplitude_deg: 21.5
 load_scale: 1.0
+# Swing-phase minimum of the axial load [N]; null: the table's 300 N (x load_scale). The
+# load is mapped affinely between it and the 3000 N peaks.
+swing_load_n: null

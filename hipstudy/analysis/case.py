@@ -11,16 +11,15 @@ Choices
   doubles frequencies.
 * Stick: in contact and |v_t| < ``analysis.stick_threshold_m_s`` (default: the friction
   regularisation velocity v_ε, below which the regularised law acts as stuck).
-* Response class: :func:`hipstudy.analysis.classify.classify_series` on the tangential
-  acceleration ẍ, with the model's largest Lyapunov exponent (tangent-linear, from the
-  kernel: ``lyapunov_exponent`` of the per-case Dataset) as evidence and the
-  gait period as forcing period (stroboscopic sections are used when ``solver.cycles``
-  gives at least 16 periods). ẍ carries the squeak vibration; the penetration δ(t) is
-  dominated by the slow quasi-static gait load, so the oversampling guard decimates it
-  to a few samples. Over a single gait cycle the response is not stationary (the load
-  and sliding speed change through the cycle): the 0-1 test then tends to call it
-  chaotic while a negative Lyapunov exponent says regular, and the class is honestly
-  ``unresolved`` — simulate more cycles for a stroboscopic verdict.
+* Response class: :func:`hipstudy.analysis.classify.classify_model` on the model's own
+  evidence, all in the per-case Dataset: the stroboscopic section (state at every kept
+  gait-cycle start), judged periodic at the solver's precision
+  (:data:`SECTION_TOLERANCE_FACTOR`), the largest Lyapunov exponent λ₁ ± its 95 %
+  interval from the tangent-linear equations, the largest Floquet multiplier of the last
+  cycle, and the 0-1 test and spectral lines of the tangential acceleration ẍ (which
+  carries the squeak vibration). A run too short to show a repeating section is called a
+  transient, with the cycles a converged verdict needs (``cycles_needed``), never a
+  confident label.
 """
 
 from __future__ import annotations
@@ -29,7 +28,7 @@ import numpy as np
 import xarray as xr
 from omegaconf import DictConfig
 
-from hipstudy.analysis.classify import classify_series
+from hipstudy.analysis.classify import Classification, classify_model, section_tolerance
 from hipstudy.analysis.contact import contact_statistics
 from hipstudy.analysis.spectrum import SqueakSpectrum, squeak_spectrum
 from hipstudy.analysis.stickslip import stick_mask, stick_slip_fractions
@@ -72,8 +71,48 @@ def _valid_prefix(ds: xr.Dataset) -> slice:
     return slice(0, n)
 
 
-def analyse_case(ds: xr.Dataset, cfg: DictConfig,
-                 lyapunov_exponent: float | None = None) -> xr.Dataset:
+SECTION_STATE = ("section_x", "section_y", "section_vx", "section_vy")
+"""The stroboscopic section's components in the per-case Dataset (see simulate.py)."""
+SECTION_TOLERANCE_FACTOR = 1.0
+"""Section points repeat when they agree within 1x the solver's tolerance
+atol + rtol max|s| per component (5e-11 m and ~1e-8 m/s at the defaults): measured repeats
+of period-1 orbits are 1e-17..5.5e-14 m and 6e-15..4e-12 m/s (default and friction_map
+cases), over 1000x below, so a tighter factor would still pass them, and a looser one
+would let irregular motion of sub-nanometre amplitude pass as periodic."""
+
+
+def _section(ds: xr.Dataset) -> np.ndarray | None:
+    """The kept section points (n_points, 4), oldest first; None without a section."""
+    if not all(name in ds for name in SECTION_STATE):
+        return None
+    section = np.column_stack([np.asarray(ds[name].values, dtype=float)
+                               for name in SECTION_STATE])
+    section = section[np.isfinite(section).all(axis=1)]
+    return section if len(section) else None
+
+
+def _classify(ds: xr.Dataset, cfg: DictConfig, valid: slice, rate_hz: float) -> Classification:
+    """The model's response class from its section, λ₁ ± interval, |μ_max| and ẍ."""
+    forced = cfg.gait.name != "constant" and bool(cfg.gait.get("periodic", True))
+    period = float(ds.attrs["gait_period_s"])
+    sol = cfg.solver
+    duration = sol.duration_s if sol.duration_s is not None else sol.cycles * period
+    section = _section(ds)
+    tolerance = None if section is None else section_tolerance(
+        section, float(sol.rtol), float(sol.atol_position_m), float(sol.atol_velocity_m_s),
+        factor=SECTION_TOLERANCE_FACTOR)
+
+    def scalar(name: str) -> float | None:
+        value = float(ds[name]) if name in ds else np.nan
+        return value if np.isfinite(value) else None
+
+    return classify_model(
+        section, tolerance, scalar("lyapunov_exponent"), scalar("lyapunov_ci_halfwidth"),
+        scalar("floquet_multiplier"), ds["ax"].values[valid], 1.0 / rate_hz,
+        period if forced else None, int(np.floor(duration / period + 1e-9)))
+
+
+def analyse_case(ds: xr.Dataset, cfg: DictConfig) -> xr.Dataset:
     """Add squeak peaks, stick/slip, contact statistics and the response class to ``ds``.
 
     Parameters
@@ -82,9 +121,6 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig,
         A per-case Dataset from :func:`hipstudy.solver.simulate.trajectory_dataset`.
     cfg : DictConfig
         The case's composed config (``analysis`` and ``friction`` groups are read).
-    lyapunov_exponent : float, optional
-        Largest Lyapunov exponent of the case [1/s]; by default the Dataset's
-        ``lyapunov_exponent`` (NaN if not computed).
 
     Returns
     -------
@@ -92,8 +128,6 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig,
         ``ds`` with the analysis variables (units in attrs) and a ``peak`` dimension.
     """
     an = cfg.analysis
-    if lyapunov_exponent is None:
-        lyapunov_exponent = float(ds["lyapunov_exponent"]) if "lyapunov_exponent" in ds else np.nan
     valid = _valid_prefix(ds)
     times = ds["time"].values[valid]
     rate_hz = float(cfg.solver.sample_rate_hz)
@@ -141,13 +175,18 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig,
     for name, (value, units, description) in scalars.items():
         out[name] = ((), value, {"units": units, "long_name": description})
 
-    period = float(ds.attrs["gait_period_s"])
-    result = classify_series(ds["ax"].values[valid], 1.0 / rate_hz, forcing_period=period,
-                             lyapunov_exponent=lyapunov_exponent) if enough else None
+    result = _classify(ds, cfg, valid, rate_hz) if enough else None
     out["response_class"] = ((), result.label if result else "unresolved",
                             {"long_name": "periodic / quasi-periodic / chaotic / unresolved"})
     out["classification_reason"] = ((), result.reason if result else "too few samples")
     out["k_01"] = ((), result.k_01 if result else np.nan, {
         "units": "1", "long_name": "Gottwald-Melbourne 0-1 test K of the tangential acceleration"})
+    out["section_period"] = ((), float(result.section_period) if result and
+                             result.section_period else np.nan, {
+        "units": "1", "long_name": "period of the stroboscopic section [gait cycles] at solver "
+                                   "precision (NaN: none found)"})
+    out["cycles_needed"] = ((), float(result.cycles_needed) if result and
+                            result.cycles_needed else np.nan, {
+        "units": "1", "long_name": "gait cycles estimated for a converged verdict (transients)"})
     ds = ds.assign_coords(peak=("peak", np.arange(n_peaks), {"long_name": "peak rank"}))
     return ds.assign(out)  # one merge: assigning variables one by one costs ~1.5 ms each

@@ -109,7 +109,8 @@ class Case:
 def build_gait(gait: DictConfig) -> GaitProfile:
     """The :class:`GaitProfile` named by the ``gait`` config group."""
     if gait.name == "iso14242_1":
-        return iso14242_1_profile(gait.period_s, gait.flexion_amplitude_deg, gait.load_scale)
+        return iso14242_1_profile(gait.period_s, gait.flexion_amplitude_deg, gait.load_scale,
+                                  gait.get("swing_load_n"))
     if gait.name == "constant":
         return constant_profile(gait.load_n, gait.get("load_x_n", 0.0), gait.period_s)
     return csv_profile(gait.path, periodic=bool(gait.get("periodic", True)))

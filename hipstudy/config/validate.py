@@ -14,7 +14,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from hipstudy.errors import ConfigError
 from hipstudy.physics.friction import FRICTION_LAWS
-from hipstudy.physics.gait import csv_profile
+from hipstudy.physics.gait import csv_profile, read_iso_table
 
 GAIT_NAMES = ("iso14242_1", "constant", "csv")
 SOLVER_METHODS = ("rkf45", "dopri54")
@@ -129,6 +129,11 @@ def validate(cfg: DictConfig) -> None:
         raise _fail("solver.method", cfg.solver.method, "one of " + ", ".join(SOLVER_METHODS))
     if cfg.gait.name not in GAIT_NAMES:
         raise _fail("gait.name", cfg.gait.name, "one of " + ", ".join(GAIT_NAMES))
+    swing = OmegaConf.select(cfg, "gait.swing_load_n", default=None)
+    if swing is not None:
+        scale = float(cfg.gait.get("load_scale", 1.0))
+        peak = float(read_iso_table()["axial_load_n"].max()) * scale
+        _check_rule(cfg, Rule("gait.swing_load_n", 0.0, peak, open_high=True))
     for key in ("gait.period_s", "gait.load_n", "gait.load_x_n", "gait.load_scale",
                 "gait.flexion_amplitude_deg", "gait.flexion_mean_deg"):
         if OmegaConf.select(cfg, key, default=None) is not None:

@@ -142,11 +142,30 @@ def iso14242_1_profile(
     period_s: float = 1.0,
     flexion_amplitude_deg: float = 21.5,
     load_scale: float = 1.0,
+    swing_load_n: float | None = None,
 ) -> GaitProfile:
-    """ISO 14242-1 walking cycle: axial load along +y (into the dome), analytic flexion."""
+    """ISO 14242-1 walking cycle: axial load along +y (into the dome), analytic flexion.
+
+    Parameters
+    ----------
+    period_s : float
+        Cycle period T [s].
+    flexion_amplitude_deg : float
+        θ_a [deg] of θ(t) = θ_m + θ_a cos(2πt/T).
+    load_scale : float
+        Factor on the tabulated axial load [-].
+    swing_load_n : float, optional
+        Swing-phase minimum of the axial load [N] (the table's is 300 N x ``load_scale``):
+        the load is mapped affinely, L' = s + (L - L_min) (L_max - s) / (L_max - L_min),
+        so the peaks stay and the swing phase goes down to ``s``, e.g. near 0 N where the
+        head may leave the wall. An affine map keeps PCHIP's shape (no overshoot).
+    """
     table = read_iso_table()
     knots = table["phase"] * period_s
     load = table["axial_load_n"] * load_scale
+    if swing_load_n is not None:
+        low, high = float(load.min()), float(load.max())
+        load = swing_load_n + (load - low) * (high - swing_load_n) / (high - low)
     values = np.vstack([np.zeros_like(load), load, np.zeros_like(load)])
     omega_sine = -math.radians(flexion_amplitude_deg) * 2.0 * math.pi / period_s
     return GaitProfile(

@@ -25,6 +25,7 @@ from hipstudy.report.case_figures import (
     sample_rate_hz,
 )
 from hipstudy.report.comparison_figures import (
+    SECTION_COLUMN,
     StudyTable,
     choose_comparisons,
     comparison_caption,
@@ -198,12 +199,15 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
               for s, ds in zip(sections, datasets, strict=True)]
     numeric = [a for a in shared if all(a in t.numeric_axes for t in tables)]
     comparisons = []
-    for chosen in choose_comparisons(shared, numeric):
+    with_sections = all(SECTION_COLUMN in t.table and t.table[SECTION_COLUMN].map(len).any()
+                        for t in tables)
+    for chosen in choose_comparisons(shared, numeric, with_sections):
         fig = comparison_figure(tables, chosen)
         path, width_px = save_figure(fig, out_dir / FIGURES_DIR / f"{chosen.slug}.png")
         title = {"lines": "Squeak frequency and penetration vs {}",
                  "strips": "Squeak frequency and penetration per {}",
-                 "classes": "Response classes over {}"}[chosen.kind].format(
+                 "classes": "Response classes over {}",
+                 "bifurcation": "Bifurcation diagram over {}"}[chosen.kind].format(
                      " × ".join(chosen.axes))
         comparisons.append(FigureEntry(title, comparison_caption(chosen, len(tables)),
                                        path.relative_to(out_dir).as_posix(), width_px))

@@ -4,7 +4,11 @@
   it, one line per value (combination) of the other axes;
 * any grid → response-class maps: a coloured grid over two axes (one facet per value of
   the remaining axes), a single row for a one-axis grid;
-* categorical axes only → strips of the same two results per category.
+* categorical axes only → strips of the same two results per category;
+* a numeric axis, when the cases kept stroboscopic sections → a bifurcation diagram: the
+  section points (the head's tangential position x at every kept gait-cycle start) and
+  the largest Lyapunov exponent λ₁ with its 95 % interval against the axis, coloured by
+  response class.
 
 Every function works on results tables (:func:`hipstudy.report.data.case_table`), one
 per study, so compared studies share one plot; nothing is read from the stores here.
@@ -82,7 +86,8 @@ class Comparison:
         return f"{self.kind}_" + "_".join(self.axes)
 
 
-def choose_comparisons(axes: Sequence[str], numeric_axes: Sequence[str]) -> list[Comparison]:
+def choose_comparisons(axes: Sequence[str], numeric_axes: Sequence[str],
+                       sections: bool = False) -> list[Comparison]:
     """The comparison plots for a grid.
 
     Parameters
@@ -91,6 +96,8 @@ def choose_comparisons(axes: Sequence[str], numeric_axes: Sequence[str]) -> list
         Grid axes (shared by every compared study).
     numeric_axes : sequence of str
         Those of ``axes`` with numeric values.
+    sections : bool
+        The cases kept stroboscopic sections: add a bifurcation diagram per numeric axis.
 
     Returns
     -------
@@ -104,6 +111,8 @@ def choose_comparisons(axes: Sequence[str], numeric_axes: Sequence[str]) -> list
     chosen = [Comparison("lines", (a,)) for a in axes if a in numeric_axes]
     if not chosen:
         chosen = [Comparison("strips", (a,)) for a in axes]
+    if sections:
+        chosen += [Comparison("bifurcation", (a,)) for a in axes if a in numeric_axes]
     pairs = list(combinations(axes, 2))[:MAX_CLASS_MAPS] or [(axes[0],)]
     chosen += [Comparison("classes", tuple(p)) for p in pairs]
     return chosen
@@ -314,8 +323,66 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
     return fig
 
 
+SECTION_COLUMN = "section_x_um"
+"""Table column holding each case's section points (x at t = nT [µm], a list)."""
+
+
+@styled
+def bifurcation_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
+    """Bifurcation diagram against a numeric axis: section points and λ₁ ± its interval.
+
+    Parameters
+    ----------
+    studies : sequence of StudyTable
+        Studies whose tables have :data:`SECTION_COLUMN`, ``lyapunov_exponent_per_s`` and
+        ``lyapunov_ci_per_s``; each gets its own marker.
+    axis : str
+        The numeric grid axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Top: every kept section point x(nT) [µm] of every case (one column of points
+        per case: a period-p orbit shows p distinct points, a quasi-periodic or chaotic one
+        a spread). Bottom: λ₁ [1/s] with its 95 % batch-means interval, zero dashed. Both
+        coloured by response class (the class map's colours).
+    """
+    fig = new_figure(8.0, 6.4)
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    markers = ("o", "s", "^", "D")
+    seen: set[str] = set()
+    for k, study in enumerate(studies):
+        marker = markers[k % len(markers)]
+        for _, case in study.table.iterrows():
+            label = case["response_class"]
+            colour = CLASS_COLOURS.get(label, CLASS_COLOURS["unresolved"])
+            points = case.get(SECTION_COLUMN)
+            if isinstance(points, list | np.ndarray) and len(points):
+                top.plot(np.full(len(points), case[axis]), points, marker, color=colour, ms=3,
+                         alpha=0.7, mec="none")
+            lam, ci = case.get("lyapunov_exponent_per_s"), case.get("lyapunov_ci_per_s")
+            if lam is not None and np.isfinite(lam):
+                bottom.errorbar(case[axis], lam, yerr=ci if np.isfinite(ci) else None,
+                                fmt=marker, color=colour, ms=4, capsize=2,
+                                label=label if label not in seen else None)
+                seen.add(label)
+    bottom.axhline(0.0, color="0.4", ls="--", lw=0.8)
+    top.set_ylabel("section x(nT) [µm]")
+    top.set_title(f"Stroboscopic section and largest Lyapunov exponent vs {axis}")
+    bottom.set_ylabel("λ₁ [1/s] (95 % interval)")
+    bottom.set_xlabel(axis_label(axis))
+    values = np.concatenate([s.table[axis].to_numpy(float) for s in studies])
+    if values.min() > 0 and values.max() > LOG_AXIS_SPAN * values.min():
+        bottom.set_xscale("log")
+    if seen:
+        bottom.legend(title="response class")
+    return fig
+
+
 def comparison_figure(studies: Sequence[StudyTable], comparison: Comparison) -> Figure:
     """The Figure of one chosen :class:`Comparison`."""
+    if comparison.kind == "bifurcation":
+        return bifurcation_figure(studies, comparison.axes[0])
     if comparison.kind == "lines":
         return lines_figure(studies, comparison.axes[0])
     if comparison.kind == "strips":
@@ -334,5 +401,11 @@ def comparison_caption(comparison: Comparison, n_studies: int) -> str:
         return (f"Dominant squeak frequency, its RMS amplitude and maximum penetration per "
                 f"{comparison.axes[0]}: "
                 f"each case a point, the median a bar.")
+    if comparison.kind == "bifurcation":
+        return (f"Bifurcation diagram: the head's tangential position x at every kept "
+                f"gait-cycle start (stroboscopic section) and the largest Lyapunov exponent "
+                f"λ₁ with its 95 % interval against {comparison.axes[0]}, coloured by "
+                f"response class; one point per section of a period-1 orbit, a spread for "
+                f"irregular motion.{side}")
     over = " × ".join(comparison.axes)
     return f"Response class of every case over {over} (white: no case stored)."

@@ -39,6 +39,8 @@ DISPLAY_COLUMNS = {
     "peak_normal_force_n": ("peak force [N]", "{:.0f}"),
     "stick_fraction": ("stick fraction [-]", "{:.3f}"),
     "lyapunov_exponent_per_s": ("λ₁ [1/s]", "{:.3g}"),
+    "lyapunov_ci_per_s": ("± (95 %) [1/s]", "{:.2g}"),
+    "floquet_multiplier": ("|μ_max| [-]", "{:.3g}"),
     "k_01": ("0-1 K [-]", "{:.2f}"),
     "evidence": ("evidence / error", None),
 }

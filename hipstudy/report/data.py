@@ -49,6 +49,8 @@ TABLE_COLUMNS = {
     "contact_fraction": ("contact_fraction", 1.0, "contact fraction [-]"),
     "n_impacts": ("n_impacts", 1.0, "impacts [-]"),
     "lyapunov_exponent_per_s": ("lyapunov_exponent", 1.0, "Lyapunov λ₁ [1/s]"),
+    "lyapunov_ci_per_s": ("lyapunov_ci_halfwidth", 1.0, "λ₁ 95 % half-width [1/s]"),
+    "floquet_multiplier": ("floquet_multiplier", 1.0, "Floquet |μ_max| [-]"),
     "k_01": ("k_01", 1.0, "0-1 test K [-]"),
 }
 """Numeric result columns of the results table and of ``summary.csv``."""
@@ -193,6 +195,10 @@ def case_table(ds: xr.Dataset) -> pd.DataFrame:
     for column, (name, scale, _) in TABLE_COLUMNS.items():
         values = _scalar_values(ds, name, axes).astype(float) * scale
         table[column] = np.where(ok, values, np.nan)
+    if "section_x" in ds.variables:
+        section = ds["section_x"].transpose(*axes, "cycle").values.reshape(len(table), -1)
+        table["section_x_um"] = [list(row[np.isfinite(row)] * 1e6) if o else []
+                                 for row, o in zip(section, ok, strict=True)]
     table["evidence"] = [
         _text(s) if o else "" for s, o in
         zip(_scalar_values(ds, "classification_reason", axes), ok, strict=True)

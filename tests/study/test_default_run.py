@@ -6,14 +6,23 @@ import hipstudy
 from tests.study.conftest import run_cli
 
 
-def test_plain_run_simulates_one_full_gait_cycle(tmp_path):
-    # No duration override: cycles x gait period = 1 s at 50 kHz, the default case.
+def test_plain_run_ends_with_a_definite_class(tmp_path):
+    # No duration override: 5 cycles x 1 s at 50 kHz, the last cycle kept (t = 4 ... 5 s).
     done = run_cli(["run", "--no-progress"], tmp_path)
     assert done.returncode == 0, done.stderr
     assert "max penetration" in done.stdout and "dominant frequency" in done.stdout
+    response = next(ln for ln in done.stdout.splitlines() if ln.startswith("response"))
+    assert "periodic, period 1 gait cycle" in response and "nan" not in response
     ds = hipstudy.open_study(tmp_path / "results" / "default.zarr")
     assert ds.sizes["time"] == 50_001
+    assert float(ds["time"][0]) == 4.0 and float(ds["time"][-1]) == 5.0
     assert str(ds["status"].values) == "ok"
+    assert str(ds["response_class"].values) == "periodic"
+    # The section repeats: |mu_max| << 1 and lambda_1's 95 % interval lies below 0
+    # (measured -22.4 +- 2.4 1/s, |mu_max| = 4.1e-10 against ln|mu|/T = -21.6 1/s).
+    lam, half = float(ds["lyapunov_exponent"]), float(ds["lyapunov_ci_halfwidth"])
+    assert lam + half < 0.0
+    assert float(ds["floquet_multiplier"]) < 1e-6
     # Static Hertz at the 3000 N peak: (F/K)^(2/3) = 2.14 µm; dynamics add < 1 %.
     assert 2.12e-6 < float(ds["max_penetration"]) < 2.16e-6
 

@@ -14,7 +14,7 @@ Choices
 * Response class: :func:`hipstudy.analysis.classify.classify_model` on the model's own
   evidence, all in the per-case Dataset: the stroboscopic section (state at every kept
   gait-cycle start), judged periodic at the solver's precision
-  (:data:`SECTION_TOLERANCE_FACTOR`), the largest Lyapunov exponent λ₁ ± its 95 %
+  (:func:`~hipstudy.analysis.classify.section_tolerance`), the largest Lyapunov exponent λ₁ ± its 95 %
   interval from the tangent-linear equations, the largest Floquet multiplier of the last
   cycle, and the 0-1 test and spectral lines of the tangential acceleration ẍ (which
   carries the squeak vibration). A run too short to show a repeating section is called a
@@ -73,14 +73,6 @@ def _valid_prefix(ds: xr.Dataset) -> slice:
 
 SECTION_STATE = ("section_x", "section_y", "section_vx", "section_vy")
 """The stroboscopic section's components in the per-case Dataset (see simulate.py)."""
-SECTION_TOLERANCE_FACTOR = 1.0
-"""Section points repeat when they agree within 1x the solver's tolerance
-atol + rtol max|s| per component (5e-11 m and ~1e-8 m/s at the defaults): measured repeats
-of period-1 orbits are 1e-17..5.5e-14 m and 6e-15..4e-12 m/s (default and friction_map
-cases), over 1000x below, so a tighter factor would still pass them, and a looser one
-would let irregular motion of sub-nanometre amplitude pass as periodic."""
-
-
 def _section(ds: xr.Dataset) -> np.ndarray | None:
     """The kept section points (n_points, 4), oldest first; None without a section."""
     if not all(name in ds for name in SECTION_STATE):
@@ -99,8 +91,7 @@ def _classify(ds: xr.Dataset, cfg: DictConfig, valid: slice, rate_hz: float) -> 
     duration = sol.duration_s if sol.duration_s is not None else sol.cycles * period
     section = _section(ds)
     tolerance = None if section is None else section_tolerance(
-        section, float(sol.rtol), float(sol.atol_position_m), float(sol.atol_velocity_m_s),
-        factor=SECTION_TOLERANCE_FACTOR)
+        section, float(sol.rtol), float(sol.atol_position_m), float(sol.atol_velocity_m_s))
 
     def scalar(name: str) -> float | None:
         value = float(ds[name]) if name in ds else np.nan

@@ -80,7 +80,7 @@ Rules for a model trajectory (:func:`decide_model`, in order)
 -------------------------------------------------------------
 Evidence: the stroboscopic section (state at each gait-cycle start) judged against the
 solver's precision, ``section_tolerance`` per component (e.g. :func:`section_tolerance`
-= 100 (atol + rtol |s|), factor reasoned there); its period p is the smallest p <= 8 with
+= atol + rtol |s|, factor 1 reasoned and measured there); its period p is the smallest p <= 8 with
 |s_{n+p} - s_n| <= tol for every component and every pair in the last max(2p, 4) points
 (at least 2p points). Its contraction is the geometric mean of the last 3 ratios of
 successive differences (in tolerance units) when all are < 1. lambda_1 +- half-width

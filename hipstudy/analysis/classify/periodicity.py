@@ -203,7 +203,7 @@ def section_tolerance(
     rtol: float,
     atol_position_m: float,
     atol_velocity_m_s: float,
-    factor: float = 100.0,
+    factor: float = 1.0,
 ) -> np.ndarray:
     r"""Per-component absolute tolerance of a stroboscopic section [state units].
 
@@ -213,12 +213,12 @@ def section_tolerance(
 
     The state is (x, y, vx, vy, ...): the first half positions [m], the second half
     velocities [m/s] (an odd extra component, e.g. a stored pre-impact rate, counts as a
-    velocity). ``factor`` = 100 because the error control bounds each *step's* local error
-    by about one rtol/atol unit, while two section points a cycle apart each carry the global
-    error of a cycle's thousands of steps; that error partly cancels and is partly damped by
-    the contraction, so it is taken as tens of units. 100 is that allowance with margin, not
-    a value measured on this model: check it against the solver's convergence test (a 10x
-    tighter rtol/atol should move the section by much less than the tolerance).
+    velocity). ``factor`` = 1: on a contracting orbit the numerical stroboscopic map is
+    itself a contraction, and its points repeat to round-off and step-sequence noise, far
+    below one local-error unit: measured on the hip model 1e-17..5.5e-14 m and
+    6e-15..4e-12 m/s (default and friction_map cases) against 5e-11 m and ~1e-8 m/s at
+    the default tolerances. A looser factor would let irregular motion of sub-nanometre
+    amplitude pass as periodic.
 
     Parameters
     ----------

@@ -14,12 +14,12 @@ Choices
 * Response class: :func:`hipstudy.analysis.classify.classify_model` on the model's own
   evidence, all in the per-case Dataset: the stroboscopic section (state at every kept
   gait-cycle start), judged periodic at the solver's precision
-  (:func:`~hipstudy.analysis.classify.section_tolerance`), the largest Lyapunov exponent
-  λ₁ ± its 95 % interval from the tangent-linear equations, the largest Floquet
-  multiplier of the last cycle, and the 0-1 test and spectral lines of the tangential acceleration ẍ (which
-  carries the squeak vibration). A run too short to show a repeating section is called a
-  transient, with the cycles a converged verdict needs (``cycles_needed``), never a
-  confident label.
+  (:func:`~hipstudy.analysis.classify.section_tolerance`), the largest Lyapunov
+  exponent λ₁ ± its 95 % interval from the tangent-linear equations, the largest
+  Floquet multiplier of the last cycle, and the 0-1 test and spectral lines of the
+  tangential acceleration ẍ (which carries the squeak vibration). A run too short to
+  show a repeating section is called a transient, with the cycles a converged verdict
+  needs (``cycles_needed``), never a confident label.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN = $(VENV)/bin
 
-.PHONY: run test test-slow test-system lint bench paper clean
+.PHONY: run test test-slow test-system lint bench paper regimes clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -49,7 +49,20 @@ paper: $(BIN)/.installed
 	$(BIN)/hipstudy report results/friction_map.zarr --out reports/paper/friction_map \
 	    --cases "(friction_level_dynamic in [0.001, 0.01] and clearance_mm == 0.05) or \
 	             (friction_level_dynamic == 0.3 and clearance_mm == 0.02)"
+	for study in initial_position friction clearance; do \
+	    $(BIN)/hipstudy run --study $$study --no-progress solver.cycles=1 \
+	        solver.record_cycles=null study.store=results/$${study}_one_cycle.zarr || exit 1; \
+	    $(BIN)/hipstudy query results/$${study}_one_cycle.zarr --format csv \
+	        --vars response_class,lyapunov_exponent,lyapunov_ci_halfwidth,k_01,classification_reason \
+	        > reports/paper/one_cycle_$$study.csv || exit 1; done
 	$(BIN)/python reports/paper/findings.py > reports/paper/findings_numbers.md
+
+# Where, if anywhere, the model leaves periodicity (studies/regimes.yaml) and its report.
+regimes: $(BIN)/.installed
+	$(BIN)/hipstudy run --study regimes
+	$(BIN)/hipstudy report results/regimes.zarr --out reports/regimes \
+	    --cases "friction_level_dynamic == 0.3 and clearance_mm == 0.02 and contact_restitution == 0.9"
+	$(BIN)/python reports/paper/findings.py regimes > reports/regimes/findings_numbers.md
 
 clean:
 	rm -rf $(VENV) results

@@ -109,3 +109,23 @@ def test_report_audio_shares_one_scale(grid_store: Path, tmp_path: Path) -> None
         expected = 0.9 * 32767 * peak / signal_peak[loudest]
         assert pcm_peak[slug] == pytest.approx(expected, abs=0.5 + 1e-6 * expected)
     assert index.read_text(encoding="utf-8").count("against the loudest case") == 3
+
+
+def test_bifurcation_diagram_of_a_swept_axis(tmp_path: Path) -> None:
+    """Cases with sections get a bifurcation diagram per numeric axis: section points and
+    lambda_1 with its interval (issue #11)."""
+    from hipstudy.report.data import case_table, open_store
+
+    store = tmp_path / "sections.zarr"
+    # A 10 ms gait period: 4 cycles in 40 ms, so every case keeps a 4-point section.
+    done = run_cli(["run", "-m", "--no-progress", "cluster.n_workers=2", "gait.period_s=0.01",
+                    "solver.cycles=4", "implant.clearance_mm=0.05,0.03", "initial=top_relative",
+                    f"study.store={store}"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    table = case_table(open_store(store))
+    assert [len(points) for points in table["section_x_um"]] == [4, 4]
+    assert table["lyapunov_ci_per_s"].notna().all()
+    index = build_report([store], tmp_path / "report")
+    html = index.read_text(encoding="utf-8")
+    assert "figures/bifurcation_clearance_mm.png" in html
+    assert (tmp_path / "report" / "figures" / "bifurcation_clearance_mm.png").stat().st_size > 0

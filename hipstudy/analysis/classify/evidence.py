@@ -56,8 +56,15 @@ def gather_series_evidence(
     lyapunov_exponent: float | None = None,
     lyapunov_ci_halfwidth: float | None = None,
     lyapunov_threshold: float | None = None,
+    always_zero_one: bool = False,
 ) -> SeriesEvidence:
-    """All data-only evidence of a series (arguments as :func:`classify_series`)."""
+    """All data-only evidence of a series (arguments as :func:`classify_series`).
+
+    The 0-1 test is skipped once a period is found (it misbehaves on periodic
+    stroboscopic series), unless ``always_zero_one``: a model trajectory's periodicity is
+    judged on its own section at solver precision, and its observable's data-only "period"
+    (a chaotic stroboscopic series can pass as period + noise) must not suppress K.
+    """
     x = np.asarray(values, dtype=float)
     if not dt > 0:
         raise ValueError(f"dt must be > 0, got {dt}.")
@@ -134,7 +141,8 @@ def gather_series_evidence(
         if lyapunov_threshold is None
         else float(lyapunov_threshold)
     )
-    if not found.get("period_source") and guarded.size >= MIN_ZERO_ONE_SAMPLES:
+    if (always_zero_one or not found.get("period_source")) and \
+            guarded.size >= MIN_ZERO_ONE_SAMPLES:
         k, k_per_c = _zero_one_k(guarded, 100, 0)
         found.update(k_01=k, n_samples_01=int(guarded.size), k_per_c=k_per_c)
     return SeriesEvidence(**base, **found)
@@ -208,7 +216,8 @@ def gather_model_evidence(
         found["section_contraction"], found["section_offset"] = section_contraction(points, tol)
     series_evidence = None
     if series is not None and dt is not None:
-        series_evidence = gather_series_evidence(series, dt, forcing_period)
+        series_evidence = gather_series_evidence(series, dt, forcing_period,
+                                                 always_zero_one=True)
     reference = period if math.isfinite(period) else float("nan")
     if not math.isfinite(reference) and series_evidence is not None:
         reference = float(dt) * 2**series_evidence.n_halvings

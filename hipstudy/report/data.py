@@ -197,7 +197,7 @@ def case_table(ds: xr.Dataset) -> pd.DataFrame:
         table[column] = np.where(ok, values, np.nan)
     if "section_x" in ds.variables:
         section = ds["section_x"].transpose(*axes, "cycle").values.reshape(len(table), -1)
-        table["section_x_um"] = [list(row[np.isfinite(row)] * 1e6) if o else []
+        table["section_x_um"] = [[float(v) for v in row[np.isfinite(row)] * 1e6] if o else []
                                  for row, o in zip(section, ok, strict=True)]
     table["evidence"] = [
         _text(s) if o else "" for s, o in

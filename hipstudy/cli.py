@@ -2,11 +2,13 @@
 
 Verbs (``hipstudy VERB --help`` for each):
 
-- ``run [-m] [--study NAME] [--fresh] [--zip NAME=KEY,KEY] [overrides...]``
+- ``run [-m] [--study NAME|FILE] [--config-dir DIR] [--cfg job|all] [--fresh]
+  [--zip NAME=KEY,KEY] [overrides...]`` (``run --help`` lists the config groups and keys)
 - ``status STORE``
 - ``query STORE [--where EXPR] [--vars a,b,c] [--format table|csv|json]``
 - ``wav STORE --case SELECTOR --out FILE.wav``
 - ``report STORE [--compare STORE2 ...] --out DIR [--cases EXPR]``
+- ``completion bash|zsh``: the shell completion script (verbs, options, groups, keys)
 
 Exit codes: 0 success, 1 some case failed, 2 a user error (one line on stderr, nothing
 written), 130 interrupted (finished cases are kept; rerun the same command to resume).
@@ -88,14 +90,31 @@ def _format_single(ds: object) -> list[str]:
     return lines + [f"{name:<{width}}  {text}" for name, text in rows]
 
 
+def _print_configs(plan: object, which: str) -> None:
+    """``--cfg job``: the first case's resolved config; ``--cfg all``: every case's."""
+    cases = plan.cases if which == "all" else plan.cases[:1]
+    print(f"# store: {plan.store}")
+    for number, case in enumerate(cases, 1):
+        labels = ", ".join(f"{k}={v}" for k, v in case.grid_case.labels.items())
+        if len(plan.cases) > 1:
+            more = "" if which == "all" else " (--cfg all prints every case)"
+            print(f"{'---' + chr(10) if number > 1 else ''}# case {number} of "
+                  f"{len(plan.cases)}: {labels}{more}")
+        print(case.config_yaml, end="")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """``hipstudy run``: plan the study, run what is missing, print a summary."""
     from hipstudy.study import load_study, open_study, plan_study, run_study
     from hipstudy.study.definition import default_study
 
+    _use_config_dirs(args.config_dir)
     definition = load_study(args.study) if args.study else default_study()
     plan = plan_study(definition, args.overrides, multirun=args.multirun,
                       zips=_zips(args.zip), analyse=not args.no_analysis)
+    if args.cfg:
+        _print_configs(plan, args.cfg)
+        return 0
     summary = run_study(plan, fresh=args.fresh, progress=not args.no_progress,
                         argv=sys.argv)
     print(f"{plan.store}: {summary.ok} ok, {summary.failed} failed, {summary.skipped} "
@@ -200,6 +219,79 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _use_config_dirs(dirs: Sequence[str]) -> None:
+    from hipstudy.config.compose import add_user_config_dir
+
+    for path in reversed(dirs or []):
+        add_user_config_dir(path)
+
+
+def _flat_defaults(node: object, prefix: str = "") -> dict[str, object]:
+    if isinstance(node, dict):
+        flat = {}
+        for key, value in node.items():
+            flat.update(_flat_defaults(value, f"{prefix}{key}."))
+        return flat
+    return {prefix[:-1]: node}
+
+
+def config_listing() -> str:
+    """The config groups with their options and every key with its default and unit."""
+    from hipstudy.config.compose import compose, config_groups
+    from hipstudy.study.definition import available_studies
+    from hipstudy.study.query import UNIT_SUFFIXES
+
+    cfg = compose(validated=False)
+    defaults = _flat_defaults(OmegaConf.to_container(cfg, resolve=False))
+    choices = {group: str(cfg[group].get("name", "")) if group in cfg else ""
+               for group in config_groups()}
+    lines = ["config groups (GROUP=OPTION; * the default):"]
+    for group, options in config_groups().items():
+        default = _default_option(group, options, choices[group])
+        shown = [f"{o}*" if o == default else o for o in options]
+        lines.append(f"  {group:<10} {', '.join(shown)}")
+    lines += ["", "keys (KEY=VALUE; the default, [unit]):"]
+    width = max(len(k) for k in defaults)
+    for key, value in defaults.items():
+        leaf = key.rsplit(".", 1)[-1]
+        unit = next((u for suffix, u in UNIT_SUFFIXES if leaf.endswith(suffix)), "")
+        text = "null" if value is None else str(value)
+        lines.append(f"  {key:<{width}}  {text}" + (f"  [{unit}]" if unit else ""))
+    lines += ["", f"studies (--study NAME): {', '.join(available_studies()) or 'none'}",
+              "", "Your own options and studies: --config-dir DIR (or HIPSTUDY_CONFIG_PATH) "
+              "with e.g. implant/delta_36mm.yaml, gait/my_lab.yaml, studies/my_campaign.yaml."]
+    return "\n".join(lines)
+
+
+def _default_option(group: str, options: Sequence[str], name: str) -> str:
+    """The default option of a group, from conf/config.yaml's defaults list."""
+    from hipstudy.config.compose import CONFIG_NAME, config_dir
+
+    primary = OmegaConf.load(config_dir() / f"{CONFIG_NAME}.yaml")
+    for item in primary.get("defaults", []):
+        if OmegaConf.is_dict(item) and group in item:
+            return str(item[group])
+    return name if name in options else ""
+
+
+class _RunHelp(argparse.Action):
+    """``run --help``: the usage, then the config groups, keys and studies (composed)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS,
+                 default: object = argparse.SUPPRESS, help: str | None = None) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=default, help=help)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
+        parser.print_help()
+        try:
+            _use_config_dirs(getattr(namespace, "config_dir", None) or [])
+            print("\n" + config_listing())
+        except HipstudyError as exc:
+            print(f"\n(config listing unavailable: {exc})")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hipstudy`` command."""
     parser = argparse.ArgumentParser(
@@ -208,12 +300,24 @@ def build_parser() -> argparse.ArgumentParser:
     verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
 
     run = verbs.add_parser("run", help="run a study (resumes an existing store)",
+                           add_help=False,
                            description="Run a study; rerunning resumes it. Overrides use "
                            "Hydra's syntax, e.g. implant.cup_radius_mm=20 friction=low; "
                            "with -m, sweeps like implant.cup_radius_mm=25,20 make a grid.")
+    run.add_argument("-h", "--help", action=_RunHelp,
+                     help="show this help, the config groups, keys and studies, and exit")
     run.add_argument("-m", "--multirun", action="store_true",
                      help="allow sweeps (a=1,2, range(...), group choices) on the command line")
-    run.add_argument("--study", help="a study file in studies/ (default: the default study)")
+    run.add_argument("--study", metavar="NAME|FILE",
+                     help="a study by name (studies/ of --config-dir, then the built-in ones) "
+                     "or a study file path (default: the default study)")
+    run.add_argument("--config-dir", action="append", default=[], metavar="DIR",
+                     help="a directory of your own config options (GROUP/OPTION.yaml) and "
+                     "studies (studies/NAME.yaml), searched after the built-in configs; "
+                     "repeatable; also $HIPSTUDY_CONFIG_PATH (dirs separated by ':')")
+    run.add_argument("--cfg", choices=("job", "all"),
+                     help="print the resolved config (job: the first case; all: every case "
+                     "of the grid) and exit without running")
     run.add_argument("--fresh", action="store_true", help="replace the store instead of "
                      "resuming it")
     run.add_argument("--zip", action="append", default=[], metavar="NAME=KEY,KEY",
@@ -252,7 +356,27 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--cases", metavar="EXPR",
                         help="pandas query choosing the cases with per-case panels and audio")
     report.set_defaults(handler=cmd_report)
+
+    completion = verbs.add_parser(
+        "completion", help="print the shell completion script (bash or zsh)",
+        description="Print the completion script of verbs, options, config groups, their "
+        "options, keys and studies. bash: eval \"$(hipstudy completion bash)\" in ~/.bashrc; "
+        "zsh: eval \"$(hipstudy completion zsh)\" in ~/.zshrc.")
+    completion.add_argument("shell", nargs="?", choices=("bash", "zsh"), default="bash")
+    completion.add_argument("--line", help=argparse.SUPPRESS)
+    completion.set_defaults(handler=cmd_completion)
     return parser
+
+
+def cmd_completion(args: argparse.Namespace) -> int:
+    """``hipstudy completion``: the script, or (``--line``, from the script) the candidates."""
+    from hipstudy.completion import candidates, script
+
+    if args.line is not None:
+        print("\n".join(candidates(args.line, build_parser())))
+    else:
+        print(script(args.shell), end="")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

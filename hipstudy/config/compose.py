@@ -1,8 +1,20 @@
-"""Compose the default config plus Hydra overrides, turning Hydra's errors into one sentence."""
+"""Compose the default config plus Hydra overrides, turning Hydra's errors into one sentence.
+
+Where the configs come from (Hydra's search path, first match wins):
+
+1. the built-in tree: ``hipstudy/conf`` inside an installed wheel, ``conf/`` at the root of
+   a clone (``$HIPSTUDY_CONF`` replaces it, for tests and experiments);
+2. user config directories: ``hipstudy run --config-dir DIR`` and ``$HIPSTUDY_CONFIG_PATH``
+   (directories separated by ``:``). A user directory holds further options of the config
+   groups (``implant/delta_36mm.yaml``, ``gait/my_lab.yaml``) and studies
+   (``studies/my_campaign.yaml``); an option may not reuse a built-in option's name.
+"""
 
 from __future__ import annotations
 
 import copy
+import difflib
+import functools
 import os
 import re
 from collections.abc import Sequence
@@ -21,17 +33,140 @@ from hipstudy.config.validate import validate
 from hipstudy.errors import ConfigError
 
 CONFIG_NAME = "config"
+CONFIG_PATH_ENV = "HIPSTUDY_CONFIG_PATH"
+"""User config directories, separated by ``os.pathsep``; ``--config-dir`` prepends to it."""
+STUDIES = "studies"
+"""The sub-directory of a config directory that holds study files (not a config group)."""
+EXTENSION_POINTS: tuple[str, ...] = ()
+"""Keys that ``+key=value`` may add. hipstudy has none: every key a case uses is in the
+default config, so ``+`` would only add a key nothing reads (while changing the case id)."""
+
+
+def _builtin_dir() -> Path:
+    package = Path(__file__).resolve().parents[1]
+    installed = package / "conf"          # a wheel carries conf/ as hipstudy/conf
+    return installed if installed.is_dir() else package.parent / "conf"
 
 
 def config_dir() -> Path:
-    """The Hydra config tree: ``$HIPSTUDY_CONF`` or ``conf/`` at the repository root."""
+    """The built-in Hydra config tree (``$HIPSTUDY_CONF`` replaces it)."""
     env = os.environ.get("HIPSTUDY_CONF")
-    path = Path(env) if env else Path(__file__).resolve().parents[2] / "conf"
+    path = Path(env) if env else _builtin_dir()
     if not (path / f"{CONFIG_NAME}.yaml").is_file():
-        raise ConfigError(
-            f"HIPSTUDY_CONF={path}: no {CONFIG_NAME}.yaml there; point it at hipstudy's conf/."
-        )
+        where = f"HIPSTUDY_CONF={path}" if env else f"{path} (hipstudy's built-in configs)"
+        raise ConfigError(f"{where}: no {CONFIG_NAME}.yaml there; point HIPSTUDY_CONF at "
+                          "hipstudy's conf/ or reinstall hipstudy.")
     return path
+
+
+def user_config_dirs() -> list[Path]:
+    """The user config directories of ``$HIPSTUDY_CONFIG_PATH``, in order.
+
+    Raises
+    ------
+    ConfigError
+        One of them is not a directory.
+    """
+    dirs = []
+    for item in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep):
+        if not item.strip():
+            continue
+        path = Path(item).expanduser().resolve()
+        if not path.is_dir():
+            raise ConfigError(f"--config-dir/{CONFIG_PATH_ENV} {item}: not a directory.")
+        if path not in dirs:
+            dirs.append(path)
+    return dirs
+
+
+def add_user_config_dir(path: str | Path) -> None:
+    """Put ``path`` first among the user config directories (``--config-dir``).
+
+    It goes into ``$HIPSTUDY_CONFIG_PATH``, so worker processes started later see it too.
+    """
+    path = Path(path).expanduser().resolve()
+    if not path.is_dir():
+        raise ConfigError(f"--config-dir {path}: not a directory.")
+    rest = os.environ.get(CONFIG_PATH_ENV, "")
+    os.environ[CONFIG_PATH_ENV] = os.pathsep.join([str(path), *([rest] if rest else [])])
+
+
+def config_groups() -> dict[str, list[str]]:
+    """Every config group and its options, built-in and from the user directories.
+
+    Raises
+    ------
+    ConfigError
+        A user option has the name of a built-in one (Hydra would silently ignore it).
+    """
+    builtin = config_dir()
+    groups: dict[str, list[str]] = {}
+    for folder in sorted(p for p in builtin.iterdir() if p.is_dir()):
+        groups[folder.name] = sorted(f.stem for f in folder.glob("*.yaml"))
+    for user in user_config_dirs():
+        for folder in sorted(p for p in user.iterdir() if p.is_dir() and p.name != STUDIES):
+            for option in sorted(f.stem for f in folder.glob("*.yaml")):
+                if option in groups.get(folder.name, []) and \
+                        (builtin / folder.name / f"{option}.yaml").is_file():
+                    raise ConfigError(f"{folder / option}.yaml: {folder.name}={option} is a "
+                                      "built-in option; give yours another name.")
+                groups.setdefault(folder.name, [])
+                if option not in groups[folder.name]:
+                    groups[folder.name].append(option)
+    return groups
+
+
+def _searchpath_override() -> list[str]:
+    dirs = user_config_dirs()
+    if not dirs:
+        return []
+    config_groups()    # refuse user options that shadow built-in ones
+    quoted = ",".join("'file://" + str(d).replace("\\", "\\\\").replace("'", "\\'") + "'"
+                      for d in dirs)
+    return [f"hydra.searchpath=[{quoted}]"]
+
+
+@functools.cache
+def _known_keys_of(root: str, users: tuple[str, ...]) -> tuple[str, ...]:
+    cfg = _hydra_compose([])
+    keys = []
+
+    def walk(node: object, prefix: str) -> None:
+        if OmegaConf.is_dict(node):
+            for key in node:
+                walk(node._get_node(key), f"{prefix}{key}.")   # noqa: SLF001 (no resolving)
+        else:
+            keys.append(prefix[:-1])
+
+    walk(cfg, "")
+    return tuple(keys)
+
+
+def known_keys() -> tuple[str, ...]:
+    """Every key of the default config (dotted, leaves only), in file order."""
+    return _known_keys_of(str(config_dir()), tuple(str(d) for d in user_config_dirs()))
+
+
+def suggest(key: str) -> str:
+    """`` did you mean ...?`` with the closest known keys and groups, or ''."""
+    candidates = list(known_keys()) + list(config_groups())
+    close = difflib.get_close_matches(key, candidates, n=2, cutoff=0.6)
+    if not close:
+        tail = key.rsplit(".", 1)[-1]
+        close = [c for c in candidates if c.rsplit(".", 1)[-1] == tail][:2]
+    return f" did you mean {' or '.join(close)}?" if close else ""
+
+
+def unknown_key_error(text: str, key: str) -> ConfigError:
+    """The error of an override of a key the config does not have."""
+    return ConfigError(f"{text}: unknown config key;{_hint(key)} keys: README "
+                       "'Configuration keys', hipstudy run --help.")
+
+
+def _hint(key: str) -> str:
+    """`` did you mean X? All`` or `` all`` (the start of '... keys: ...')."""
+    close = suggest(key)
+    return f"{close} All" if close else " all"
 
 
 def _explain(exc: Exception, overrides: Sequence[str]) -> ConfigError:
@@ -41,12 +176,15 @@ def _explain(exc: Exception, overrides: Sequence[str]) -> ConfigError:
         group, option = missing.groups()
         options = re.findall(r"^\t(\S+)$", text, flags=re.MULTILINE)
         valid = ", ".join(options) if options else "see conf/" + group
-        return ConfigError(f"{group}={option}: unknown option; valid options are {valid}.")
+        close = difflib.get_close_matches(option, options, n=1)
+        hint = f" Did you mean {group}={close[0]}?" if close else ""
+        return ConfigError(f"{group}={option}: unknown option; valid options are {valid}."
+                           f"{hint}")
     unknown = re.search(r"Could not override '([^']+)'", text)
     if unknown:
         key = unknown.group(1)
         value = next((o.split("=", 1)[1] for o in overrides if o.startswith(key + "=")), "?")
-        return ConfigError(f"{key}={value}: unknown config key; see README 'Configuration keys'.")
+        return unknown_key_error(f"{key}={value}", key)
     if "Ambiguous value" in text:
         first = text.splitlines()[0]
         return ConfigError(
@@ -72,6 +210,43 @@ def _unparsable(overrides: Sequence[str]) -> str:
     return " ".join(overrides)
 
 
+def _refuse_additions(overrides: Sequence[str]) -> None:
+    """``+key=value`` / ``++key=value`` of a key that is not an extension point: refused.
+
+    ``++key=value`` of an existing key is a plain change and is kept.
+    """
+    parser = OverridesParser.create()
+    for text in overrides:
+        try:
+            override = parser.parse_override(text)
+        except OverrideParseException:
+            continue    # Hydra's own error, explained by _explain
+        if override.type not in (OverrideType.ADD, OverrideType.FORCE_ADD):
+            continue
+        key = override.key_or_group
+        if key.startswith("hydra.") or any(key == p or key.startswith(p + ".")
+                                           for p in EXTENSION_POINTS):
+            continue
+        exists = key in known_keys() or key in config_groups()
+        if override.type == OverrideType.FORCE_ADD and exists:
+            continue
+        plain = text.lstrip("+")
+        if exists:
+            raise ConfigError(f"{text}: {key} is already in the config; write {plain}.")
+        raise ConfigError(f"{text}: hipstudy reads no key {key}, so adding it would only change "
+                          f"the case id; + adds no keys in hipstudy;{_hint(key)} keys: "
+                          "hipstudy run --help.")
+
+
+def _hydra_compose(overrides: list[str]) -> DictConfig:
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
+            return hydra_compose(CONFIG_NAME, overrides=overrides + _searchpath_override())
+    finally:
+        GlobalHydra.instance().clear()
+
+
 def compose(overrides: Sequence[str] = (), validated: bool = True) -> DictConfig:
     """The default hipstudy config with Hydra ``overrides`` applied, validated.
 
@@ -92,14 +267,11 @@ def compose(overrides: Sequence[str] = (), validated: bool = True) -> DictConfig
         One sentence naming the key, the value and what would be valid.
     """
     overrides = list(overrides)
-    GlobalHydra.instance().clear()
+    _refuse_additions(overrides)
     try:
-        with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
-            cfg = hydra_compose(CONFIG_NAME, overrides=overrides)
+        cfg = _hydra_compose(overrides)
     except (MissingConfigException, ConfigCompositionException, OverrideParseException) as exc:
         raise _explain(exc, overrides) from None
-    finally:
-        GlobalHydra.instance().clear()
     if validated:
         validate(cfg)
     return cfg
@@ -118,7 +290,7 @@ class Composer:
 
     def __init__(self) -> None:
         self._parser = OverridesParser.create()
-        self._groups = {p.name for p in config_dir().iterdir() if p.is_dir()}
+        self._groups = set(config_groups())
         self._cache: dict[tuple[str, ...], DictConfig] = {}
 
     def _is_value(self, text: str) -> tuple[str, object] | None:
@@ -149,8 +321,7 @@ class Composer:
             try:
                 OmegaConf.update(cfg, name, value, merge=True)
             except (ConfigAttributeError, ConfigKeyError):
-                raise ConfigError(f"{text}: unknown config key; see README 'Configuration keys'."
-                                  ) from None
+                raise unknown_key_error(text, name) from None
         if validated:
             validate(cfg)
         return cfg

@@ -1,7 +1,9 @@
 """Study definitions: named grids in ``studies/*.yaml``, composed by Hydra.
 
-A study file is a Hydra primary config in the studies directory (``$HIPSTUDY_STUDIES`` or
-``studies/`` beside ``conf/``), so it may extend another study through ``defaults``::
+A study file is a Hydra primary config in a studies directory, so it may extend another
+study through ``defaults``. ``--study NAME`` looks in ``studies/`` of each user config
+directory (``--config-dir``, ``$HIPSTUDY_CONFIG_PATH``), then in the built-in ``studies/``
+(beside ``conf/``; ``$HIPSTUDY_STUDIES`` replaces it); ``--study PATH.yaml`` reads a file::
 
     description: Cup radius x friction over the first 0.2 s of the walking cycle.
     overrides:                 # fixed Hydra overrides, every case
@@ -29,6 +31,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 
 from hipstudy.config import config_dir
+from hipstudy.config.compose import STUDIES, user_config_dirs
 from hipstudy.errors import ConfigError
 
 STUDY_KEYS = ("description", "overrides", "grid", "zip")
@@ -53,67 +56,105 @@ class StudyDefinition:
 
 
 def studies_dir() -> Path:
-    """The studies directory: ``$HIPSTUDY_STUDIES`` or ``studies/`` beside ``conf/``."""
+    """The built-in studies directory: ``$HIPSTUDY_STUDIES`` or ``studies/`` beside ``conf/``."""
     env = os.environ.get("HIPSTUDY_STUDIES")
-    return Path(env) if env else config_dir().parent / "studies"
+    return Path(env) if env else config_dir().parent / STUDIES
+
+
+def studies_dirs() -> list[Path]:
+    """Where ``--study NAME`` looks, first match wins: each user config directory's
+    ``studies/``, then :func:`studies_dir`."""
+    users = [d / STUDIES for d in user_config_dirs() if (d / STUDIES).is_dir()]
+    return [*users, studies_dir()]
+
+
+def _study_files() -> dict[str, Path]:
+    files: dict[str, Path] = {}
+    for folder in studies_dirs():
+        if folder.is_dir():
+            for path in sorted(folder.glob("*.yaml")):
+                files.setdefault(path.stem, path)
+    return files
 
 
 def available_studies() -> list[str]:
-    """Names of the study files in :func:`studies_dir`."""
-    folder = studies_dir()
-    return sorted(p.stem for p in folder.glob("*.yaml")) if folder.is_dir() else []
+    """Names of the study files in :func:`studies_dirs`."""
+    return sorted(_study_files())
 
 
-def _compose_file(name: str) -> DictConfig:
-    folder = studies_dir()
-    if name not in available_studies():
-        known = ", ".join(available_studies()) or "none"
-        raise ConfigError(f"--study {name}: unknown study; studies in {folder}: {known}.")
+def is_study_path(name: str) -> bool:
+    """True if ``--study`` names a file (``studies/demo.yaml``, ``./mine.yaml``)."""
+    return name.endswith((".yaml", ".yml")) or os.sep in name or "/" in name
+
+
+def _find(name: str) -> Path:
+    if is_study_path(name):
+        path = Path(name).expanduser()
+        if not path.is_file():
+            raise ConfigError(f"--study {name}: no such study file.")
+        return path.resolve()
+    files = _study_files()
+    if name not in files:
+        where = ", ".join(str(d) for d in studies_dirs())
+        raise ConfigError(f"--study {name}: unknown study; studies in {where}: "
+                          f"{', '.join(sorted(files)) or 'none'}.")
+    return files[name].resolve()
+
+
+def _compose_file(path: Path, label: str) -> DictConfig:
+    """Compose one study file; its ``defaults`` may name studies of every studies dir."""
+    others = [d.resolve() for d in studies_dirs() if d.is_dir() and d.resolve() != path.parent]
+    searchpath = ",".join("'file://" + str(d).replace("'", "\\'") + "'" for d in others)
+    overrides = [f"hydra.searchpath=[{searchpath}]"] if others else []
     GlobalHydra.instance().clear()
     try:
-        with initialize_config_dir(config_dir=str(folder.resolve()), version_base=None):
-            return hydra_compose(name)
+        with initialize_config_dir(config_dir=str(path.parent), version_base=None):
+            return hydra_compose(path.stem, overrides=overrides)
     except HydraException as exc:
-        raise ConfigError(f"--study {name}: {str(exc).splitlines()[0]}") from None
+        raise ConfigError(f"--study {label}: {str(exc).splitlines()[0]}") from None
     finally:
         GlobalHydra.instance().clear()
 
 
-def _sweep_text(name: str, key: str, value: object) -> str:
+def _sweep_text(label: str, key: str, value: object) -> str:
     if isinstance(value, list | tuple) or OmegaConf.is_list(value):
-        raise ConfigError(f"studies/{name}.yaml grid.{key}: write the sweep in Hydra syntax, "
+        raise ConfigError(f"{label} grid.{key}: write the sweep in Hydra syntax, "
                           f"e.g. {key}: 1,2,3 (a YAML list is ambiguous).")
     if value is None or isinstance(value, dict) or OmegaConf.is_dict(value):
-        raise ConfigError(f"studies/{name}.yaml grid.{key}={value}: give a Hydra sweep, "
+        raise ConfigError(f"{label} grid.{key}={value}: give a Hydra sweep, "
                           "e.g. 25,20 or range(0,4).")
     return str(value).lower() if isinstance(value, bool) else str(value)
 
 
 def load_study(name: str) -> StudyDefinition:
-    """Read the study ``name`` from the studies directory.
+    """Read the study ``name`` (see :func:`studies_dirs`) or the study file at path ``name``.
 
     Raises
     ------
     ConfigError
         Unknown study, unknown top-level key, or a malformed ``grid``/``zip``/``overrides``.
     """
-    cfg = _compose_file(name)
+    path = _find(name)
+    label = f"studies/{path.stem}.yaml" if path.parent in {
+        d.resolve() for d in studies_dirs() if d.is_dir()} else str(path)
+    cfg = _compose_file(path, name)
+    name = path.stem
     data = OmegaConf.to_container(cfg, resolve=True)
     unknown = sorted(set(data) - set(STUDY_KEYS))
     if unknown:
-        raise ConfigError(f"studies/{name}.yaml {unknown[0]}: unknown key; a study has "
+        raise ConfigError(f"{label} {unknown[0]}: unknown key; a study has "
                           f"{', '.join(STUDY_KEYS)}.")
     overrides = data.get("overrides") or []
     if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
-        raise ConfigError(f"studies/{name}.yaml overrides={overrides}: give a list of "
+        raise ConfigError(f"{label} overrides={overrides}: give a list of "
                           "override strings, e.g. [solver.duration_s=0.2].")
     grid = data.get("grid") or {}
     if not isinstance(grid, dict):
-        raise ConfigError(f"studies/{name}.yaml grid={grid}: give a mapping key: sweep.")
-    sweeps = tuple((str(k), _sweep_text(name, k, v)) for k, v in grid.items())
+        raise ConfigError(f"{label} grid={grid}: give a mapping key: sweep.")
+    sweeps = tuple((str(k), _sweep_text(label, k, v)) for k, v in grid.items())
     zips = data.get("zip") or {}
     if not isinstance(zips, dict) or not all(isinstance(v, list) for v in zips.values()):
-        raise ConfigError(f"studies/{name}.yaml zip={zips}: give a mapping name: [key, key].")
+        raise ConfigError(f"{label} zip={zips}: give a mapping name: [key, key].")
     return StudyDefinition(name, str(data.get("description") or ""), tuple(overrides), sweeps,
                            {str(k): [str(x) for x in v] for k, v in zips.items()})
 

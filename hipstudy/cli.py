@@ -238,8 +238,8 @@ def _flat_defaults(node: object, prefix: str = "") -> dict[str, object]:
 def config_listing() -> str:
     """The config groups with their options and every key with its default and unit."""
     from hipstudy.config.compose import compose, config_groups
+    from hipstudy.config.units import key_unit
     from hipstudy.study.definition import available_studies
-    from hipstudy.study.query import UNIT_SUFFIXES
 
     cfg = compose(validated=False)
     defaults = _flat_defaults(OmegaConf.to_container(cfg, resolve=False))
@@ -253,8 +253,7 @@ def config_listing() -> str:
     lines += ["", "keys (KEY=VALUE; the default, [unit]):"]
     width = max(len(k) for k in defaults)
     for key, value in defaults.items():
-        leaf = key.rsplit(".", 1)[-1]
-        unit = next((u for suffix, u in UNIT_SUFFIXES if leaf.endswith(suffix)), "")
+        unit = key_unit(key)
         text = "null" if value is None else str(value)
         lines.append(f"  {key:<{width}}  {text}" + (f"  [{unit}]" if unit else ""))
     lines += ["", f"studies (--study NAME): {', '.join(available_studies()) or 'none'}",

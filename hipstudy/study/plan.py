@@ -229,7 +229,18 @@ def layout_of(plan: StudyPlan, schema: dict[str, VariableSpec],
         sizes["peak"] = max(int(OmegaConf.create(c.config_yaml).analysis.n_peaks)
                             for c in plan.cases)
     rate = OmegaConf.create(plan.probe_yaml).solver.sample_rate_hz
-    return StoreLayout(grid_coords, extra, sizes, float(rate), schema, time_start_row=first)
+    described = {axis.name: {"long_name": " / ".join(axis.keys) if len(axis.keys) > 1 else
+                             axis.keys[0] + (" (config group)" if _is_group(axis) else "")}
+                 for axis in plan.grid.axes}
+    described.update({name: {"long_name": key} for axis in plan.grid.axes
+                      if len(axis.keys) > 1
+                      for name, key in zip(zip_coordinates(axis), axis.keys, strict=True)})
+    return StoreLayout(grid_coords, extra, sizes, float(rate), schema, time_start_row=first,
+                       coord_attrs=described)
+
+
+def _is_group(axis: object) -> bool:
+    return "." not in axis.keys[0] and not all(isinstance(v, float) for v in axis.labels)
 
 
 def probe_schema(plan: StudyPlan) -> tuple[dict[str, VariableSpec], dict[str, int]]:

@@ -19,6 +19,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
+from hipstudy.config.units import UNIT_SUFFIXES
 from hipstudy.errors import StoreError
 from hipstudy.study.grid import parameter_names
 
@@ -137,10 +138,6 @@ def column_units(ds: xr.Dataset, columns: list[str]) -> dict[str, str]:
     return units
 
 
-UNIT_SUFFIXES = (("_mm", "mm"), ("_m_s2", "m/s^2"), ("_m_s", "m/s"), ("_gpa", "GPa"),
-                 ("_kg_m3", "kg/m^3"), ("_kg", "kg"), ("_hz", "Hz"), ("_deg", "deg"),
-                 ("_n", "N"), ("_s", "s"), ("_m", "m"))
-"""Units carried by config key names (hipstudy names keys with their units)."""
 
 
 def _scalar(value: np.ndarray) -> object:

@@ -49,8 +49,9 @@ from __future__ import annotations
 import asyncio
 import json
 import shutil
+import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import dask.array as da
@@ -62,6 +63,7 @@ from zarr.api import asynchronous as za
 from zarr.codecs import BloscCodec
 from zarr.core.sync import sync
 
+from hipstudy.config.units import key_unit
 from hipstudy.errors import StoreError
 
 LAYOUT_VERSION = 1
@@ -71,15 +73,16 @@ TIME_SERIES_CODEC = BloscCodec(cname="zstd", clevel=3, shuffle="shuffle")
 INT_FILL = -1
 COMMIT_VARIABLE = "status"
 BOOKKEEPING = {
-    "case_id": ("1", "hash of the canonical resolved physics config"),
-    "status": ("1", "'ok' or 'failed' once the case is committed, '' before"),
-    "config_yaml": ("1", "resolved configuration of the case (YAML)"),
-    "overrides": ("1", "Hydra overrides of the case (JSON list)"),
-    "host": ("1", "host of the worker that ran the case"),
-    "run_id": ("1", "id of the hipstudy run that wrote the case"),
-    "started_at": ("1", "start of the case on its worker (ISO 8601, UTC)"),
-    "finished_at": ("1", "end of the simulation and analysis (ISO 8601, UTC)"),
+    "case_id": "hash of the canonical resolved physics config",
+    "status": "'ok' or 'failed' once the case is committed, '' before",
+    "config_yaml": "resolved configuration of the case (YAML)",
+    "overrides": "Hydra overrides of the case (JSON list)",
+    "host": "host of the worker that ran the case",
+    "run_id": "id of the hipstudy run that wrote the case",
+    "started_at": "start of the case on its worker (ISO 8601, UTC)",
+    "finished_at": "end of the simulation and analysis (ISO 8601, UTC)",
 }
+"""String bookkeeping variables and their ``long_name`` (strings carry no ``units``)."""
 CASE_WALL_TIME = "case_wall_time"
 PER_STUDY_ATTRS = ("hipstudy_version",)
 """Per-case Dataset attrs that are the same for the whole study (kept in provenance)."""
@@ -126,17 +129,22 @@ def _plain(value: object) -> object:
 
 def schema_of(ds: xr.Dataset) -> dict[str, VariableSpec]:
     """The storage schema of a per-case Dataset (its variables and numeric attrs)."""
-    schema = {name: VariableSpec(tuple(var.dims), _kind(var.dtype),
-                                 {k: _plain(v) for k, v in var.attrs.items()})
-              for name, var in ds.data_vars.items()}
+    schema = {}
+    for name, var in ds.data_vars.items():
+        kind = _kind(var.dtype)
+        attrs = {k: _plain(v) for k, v in var.attrs.items()
+                 if not (kind == "str" and k == "units")}    # CF: strings have no units
+        schema[name] = VariableSpec(tuple(var.dims), kind, attrs)
     for name, value in ds.attrs.items():
         if name in PER_STUDY_ATTRS or name in schema:
             continue
         kind = "float" if isinstance(value, int | float) and not isinstance(value, bool) \
             else "str"
-        schema[name] = VariableSpec((), kind, {"long_name": f"per-case attribute {name}"})
-    for name, (units, description) in BOOKKEEPING.items():
-        schema[name] = VariableSpec((), "str", {"units": units, "long_name": description})
+        unit = key_unit(name) if kind == "float" else ""
+        schema[name] = VariableSpec((), kind, {"long_name": f"per-case attribute {name}",
+                                               **({"units": unit} if unit else {})})
+    for name, description in BOOKKEEPING.items():
+        schema[name] = VariableSpec((), "str", {"long_name": description})
     schema[CASE_WALL_TIME] = VariableSpec((), "float", {
         "units": "s", "long_name": "simulation and analysis wall time on the worker"})
     return schema
@@ -179,6 +187,9 @@ class StoreLayout:
         Output rate of the time series [Hz].
     schema : dict of str to VariableSpec
         Stored variables.
+    coord_attrs : dict
+        Coordinate name → attrs (``long_name``: the swept key, ``units``: from its name) of
+        the grid and zip coordinates; :func:`coordinate_attrs` fills what is missing.
     time_start_row : int
         Row of the first stored sample on the output grid t = row / rate: the store's
         ``time`` starts at ``time_start_row / sample_rate_hz`` [s] (the kept window of
@@ -191,6 +202,8 @@ class StoreLayout:
     sample_rate_hz: float
     schema: dict
     time_start_row: int = 0
+    coord_attrs: dict = field(default_factory=dict)
+    """Coordinate name → ``long_name``/``units`` (not part of :meth:`fingerprint`)."""
 
     @property
     def grid_dims(self) -> tuple[str, ...]:
@@ -210,21 +223,33 @@ class StoreLayout:
                 "variables": {k: [list(s.dims), s.kind] for k, s in self.schema.items()}}
 
 
+def coordinate_attrs(name: str, numeric: bool, given: Mapping | None = None) -> dict:
+    """CF attrs of a grid or zip coordinate: ``long_name`` (the swept key, else the name)
+    and, when numeric, ``units`` from the key's name (``cup_radius_mm`` → mm; ``1`` when the
+    name carries none). Strings get no ``units``."""
+    attrs = {"long_name": name, **(given or {})}
+    if numeric:
+        attrs.setdefault("units", key_unit(name) or "1")
+    else:
+        attrs.pop("units", None)
+    return attrs
+
+
 def _coords(layout: StoreLayout) -> dict:
     coords = {}
-    for dim, values in layout.grid_coords.items():
+    named = [(dim, dim, values) for dim, values in layout.grid_coords.items()]
+    named += [(name, dim, values) for name, (dim, values) in layout.extra_coords.items()]
+    for name, dim, values in named:
         numeric = all(isinstance(v, int | float) for v in values)
-        coords[dim] = (dim, np.asarray(values, dtype=float if numeric else object))
-    for name, (dim, values) in layout.extra_coords.items():
-        numeric = all(isinstance(v, int | float) for v in values)
-        coords[name] = (dim, np.asarray(values, dtype=float if numeric else object))
+        coords[name] = (dim, np.asarray(values, dtype=float if numeric else object),
+                        coordinate_attrs(name, numeric, layout.coord_attrs.get(name)))
     if "time" in layout.sizes:
         rows = layout.time_start_row + np.arange(layout.sizes["time"])
         coords["time"] = ("time", rows / layout.sample_rate_hz,
                           {"units": "s", "long_name": "time"})
     if "peak" in layout.sizes:
         coords["peak"] = ("peak", np.arange(layout.sizes["peak"]),
-                          {"long_name": "squeak peak rank (0: most prominent)"})
+                          {"units": "1", "long_name": "squeak peak rank (0: most prominent)"})
     return coords
 
 
@@ -304,9 +329,26 @@ def remove_store(path: str | Path) -> None:
 
 
 def update_attrs(path: str | Path, attrs: Mapping) -> None:
-    """Merge ``attrs`` (JSON-compatible) into the store's root attributes."""
+    """Merge ``attrs`` (JSON-compatible) into the store's root attributes, re-consolidate."""
     group = zarr.open_group(str(path), mode="r+", zarr_format=3)
     group.attrs.update(json.loads(json.dumps(dict(attrs), default=str)))
+    consolidate(path)
+
+
+def consolidate(path: str | Path) -> None:
+    """Write the consolidated metadata (every array's metadata in the root ``zarr.json``),
+    so a plain ``xr.open_zarr(store)`` opens the store in one read, without a warning.
+
+    The metadata changes only when the store is created and when its root attrs are
+    updated (both call this); cases write data chunks only, so the consolidated metadata
+    stays valid while workers write in parallel.
+    """
+    with warnings.catch_warnings():
+        # zarr-python writes consolidated metadata for format 3 (as xarray reads it) but
+        # warns that it is not yet in the format 3 specification.
+        warnings.filterwarnings("ignore", message="Consolidated metadata is currently not",
+                                category=UserWarning)
+        zarr.consolidate_metadata(str(path), zarr_format=3)
 
 
 _OPEN_ARRAYS: dict[tuple[str, str], dict[str, AsyncArray]] = {}

@@ -135,7 +135,7 @@ def draw_stick_slip(ax: Axes, case: xr.Dataset, geometry: CaseGeometry) -> None:
     """Contact and stick intervals over the gait phase as bars above the axial load curve."""
     times = np.asarray(case["time"].values, dtype=float)[_valid(case)]
     period = geometry.gait_period_s
-    load = _series(case, "load")
+    load = _series(case, "axial_load")
     ax.plot(times / period, load, color="0.2", lw=1.0, label="axial load f_y")
     rows = (("in contact", "in_contact", OKABE_ITO[0], 0.90),
             ("stick", "stick", OKABE_ITO[3], 0.82))
@@ -185,7 +185,7 @@ def case_figure(case: xr.Dataset, geometry: CaseGeometry, title: str) -> Figure:
     Parameters
     ----------
     case : xarray.Dataset
-        Per-case Dataset (time series ``x, y, vx, vy, ax, ay, penetration_rate, load,
+        Per-case Dataset (time series ``x, y, vx, vy, ax, ay, penetration_rate, axial_load,
         in_contact, stick`` on ``time`` [s], ``peak_frequency`` on ``peak`` [Hz]).
     geometry : CaseGeometry
         Clearance [m], gait period [s] and the squeak band [Hz] of the spectra.

@@ -30,7 +30,7 @@ TIME_SERIES = {
     "friction_coefficient": ("friction_coefficient", "1", "signed friction coefficient"),
     "sliding_velocity": ("sliding_velocity", "m/s", "relative tangential velocity v_t"),
     "load_x": ("load_x", "N", "external horizontal load f_x"),
-    "load": ("load", "N", "external vertical (axial) load f_y"),
+    "axial_load": ("load", "N", "external vertical (axial) load f_y"),
     "flexion_rate": ("flexion_rate", "rad/s", "prescribed flexion/extension rate omega"),
 }
 

@@ -150,7 +150,10 @@ def known_keys() -> tuple[str, ...]:
 def suggest(key: str) -> str:
     """`` did you mean ...?`` with the closest known keys and groups, or ''."""
     candidates = list(known_keys()) + list(config_groups())
-    close = difflib.get_close_matches(key, candidates, n=2, cutoff=0.6)
+    scored = sorted(((difflib.SequenceMatcher(None, key, c).ratio(), c) for c in candidates),
+                    reverse=True)
+    # the best match, and a second one only when it is about as close
+    close = [c for score, c in scored[:2] if score >= 0.6 and score >= scored[0][0] - 0.03]
     if not close:
         tail = key.rsplit(".", 1)[-1]
         close = [c for c in candidates if c.rsplit(".", 1)[-1] == tail][:2]

@@ -18,7 +18,7 @@ _hipstudy_complete() {
     local IFS=$'\n'
     COMPREPLY=($(hipstudy completion --line "${COMP_LINE:0:COMP_POINT}" 2>/dev/null))
     if [[ ${#COMPREPLY[@]} -gt 0 && "${COMPREPLY[*]}" =~ [=.]($|$'\n') ]]; then
-        type compopt &>/dev/null && compopt -o nospace
+        type compopt &>/dev/null && compopt -o nospace 2>/dev/null
     fi
 }
 complete -o default -F _hipstudy_complete hipstudy

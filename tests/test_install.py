@@ -3,8 +3,9 @@ installed into a fresh venv, and the clone's ``make run`` (editable install into
 
 Marked ``slow`` (``make test-slow``): each creates a venv and installs hipstudy's
 dependencies from the configured index and pip's cache. Measured on this 2-core machine
-(shared): wheel route ≈ 15 s build + 60-140 s install (cold or warm pip cache) + ≈ 50 s for
-the first case (numba compiles in the fresh venv) + two more commands.
+(shared by other work): the wheel route 222 s (build ≈ 15 s, install ≈ 140 s with a cold pip
+cache, the first case ≈ 50 s as numba compiles in the fresh venv, the study and the report
+≈ 40 s each), the clone route ≈ 170 s.
 """
 
 from __future__ import annotations
@@ -99,6 +100,10 @@ def test_clone_route_make_run(tmp_path):
     env["HIPSTUDY_DURATION_S"] = SHORT     # README "Using it": a quick look
     out = _sh(f"make run PYTHON={shutil.which('python3') or sys.executable}", clone, env).stdout
     assert "1 ok, 0 failed" in out
-    where = _sh(".venv/bin/python -c 'import hipstudy; print(hipstudy.__file__)'",
-                clone / "tests", env).stdout
+    where = _sh(f"{clone}/.venv/bin/python -c 'import hipstudy; print(hipstudy.__file__)'",
+                tmp_path, env).stdout
     assert where.strip() == str(clone / "hipstudy" / "__init__.py")    # editable
+    # make test's venv has the test extra and runs the suite (one file of it here)
+    out = _sh(".venv/bin/python -m pytest -q -p no:cacheprovider tests/config/test_bad_input.py",
+              clone, env).stdout
+    assert " passed" in out

@@ -135,7 +135,8 @@ def draw_stick_slip(ax: Axes, case: xr.Dataset, geometry: CaseGeometry) -> None:
     """Contact and stick intervals over the gait phase as bars above the axial load curve."""
     times = np.asarray(case["time"].values, dtype=float)[_valid(case)]
     period = geometry.gait_period_s
-    load = _series(case, "axial_load")
+    # Stores written before the rename (``load`` shadowed Dataset.load) call it ``load``.
+    load = _series(case, "axial_load" if "axial_load" in case else "load")
     ax.plot(times / period, load, color="0.2", lw=1.0, label="axial load f_y")
     rows = (("in contact", "in_contact", OKABE_ITO[0], 0.90),
             ("stick", "stick", OKABE_ITO[3], 0.82))

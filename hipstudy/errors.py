@@ -15,3 +15,15 @@ class ProfileError(ConfigError):
 
 class StoreError(HipstudyError):
     """A path is not a hipstudy store, or the store conflicts with the requested run."""
+
+
+class ClusterError(HipstudyError):
+    """The dask cluster could not run the study (no scheduler, no workers, scheduler lost)."""
+
+
+class DamagedStoreError(StoreError):
+    """A store's metadata or some of its cases cannot be read (``hipstudy check`` says which)."""
+
+
+class DiskFullError(StoreError):
+    """The file system of the store is full (ENOSPC)."""

@@ -3,8 +3,12 @@
 The lock is ``fcntl.flock`` on ``<store>.lock`` beside the store. The kernel releases it
 when the holding process ends in any way (including ``kill -9``), so a lock is never
 stale; the file itself stays and records who holds it (pid, host, start), for the message
-a refused run prints. ``flock`` is per host on most network file systems: runs from two
-hosts on one shared store are not excluded (start studies from one host).
+a refused run prints. The lock belongs to the store's resolved path, so a symlink to a store
+(or a path spelt another way) takes the same lock; the lock file is opened with
+``O_NOFOLLOW`` and must be a regular file, so a symlink planted at ``<store>.lock`` is
+refused, never followed (and its target never truncated). ``flock`` is per host on most
+network file systems: runs from two hosts on one shared store are not excluded (start
+studies from one host).
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ import fcntl
 import json
 import os
 import socket
+import stat
 from pathlib import Path
 from types import TracebackType
 
@@ -21,8 +26,8 @@ from hipstudy.study.provenance import utc_now
 
 
 def lock_path(store: str | Path) -> Path:
-    """The lock file of ``store``."""
-    store = Path(store)
+    """The lock file of ``store``: beside its resolved path (symlinks followed)."""
+    store = Path(store).resolve()
     return store.with_name(store.name + ".lock")
 
 
@@ -42,7 +47,17 @@ class StoreLock:
 
     def __enter__(self) -> StoreLock:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK,
+                         0o644)
+        except OSError as exc:
+            raise StoreError(f"{self.path}: cannot open the store's lock file "
+                             f"({exc.strerror}); it must be a regular file (not a symlink): "
+                             "remove it and rerun.") from None
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            raise StoreError(f"{self.path}: the store's lock file is not a regular file; "
+                             "remove it and rerun.")
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:

@@ -33,9 +33,13 @@ stay small.
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import logging
 import math
 import os
+import re
+import socket
 import sys
 import time
 import uuid
@@ -47,12 +51,13 @@ from pathlib import Path
 
 import dask
 import numpy as np
-from distributed import Client, KilledWorker, LocalCluster, as_completed
+import zarr
+from distributed import CancelledError, Client, KilledWorker, LocalCluster, as_completed
 from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from hipstudy.config import build_case
-from hipstudy.errors import ConfigError, StoreError
+from hipstudy.errors import ClusterError, ConfigError, StoreError
 from hipstudy.study.lock import StoreLock
 from hipstudy.study.plan import StudyPlan, layout_of, probe_schema
 from hipstudy.study.preload import local_numba_cache
@@ -69,6 +74,8 @@ from hipstudy.study.store import (
 from hipstudy.study.worker import CaseTask, WarmUp, kept_result, record_failure, run_cases
 
 CONNECT_TIMEOUT_S = 30.0
+PROBE_TIMEOUT_S = 10.0
+"""Bound on reaching an external scheduler: TCP connect, dask handshake, identity [s]."""
 MIN_TASK_S = 0.05
 """Cases estimated shorter than this [s] are grouped into tasks of about this length."""
 TASKS_PER_WORKER = 4
@@ -81,6 +88,10 @@ JOB_START_TIMEOUT_S = 3600.0
 NO_WORKERS_TIMEOUT_S = 60.0
 """Default ``cluster.no_workers_timeout_s``: how long a study waits with no worker left."""
 POLL_S = 0.02
+CLUSTER_NAMES = ("local", "address", *JOBQUEUE_CLASSES)
+ADDRESS = re.compile(r"^(?:(?P<scheme>[A-Za-z0-9+.-]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|"
+                     r"[A-Za-z0-9_.-]+):(?P<port>[0-9]{1,5})$")
+ADDRESS_SCHEMES = ("tcp", "tls")
 
 
 @dataclass
@@ -108,6 +119,11 @@ class RunSummary:
         cluster start and numba warm-up [s].
     batch_size : int
         Cases per dask task (see :func:`batch_size`).
+    unfinished : int
+        Cases this run should have run that the store does not hold as done (e.g. the
+        scheduler went away); a rerun runs them.
+    note : str
+        Why the run stopped early, in one sentence ("" when it did not).
     """
 
     store: Path
@@ -121,6 +137,8 @@ class RunSummary:
     elapsed_s: float = 0.0
     compute_s: float = 0.0
     batch_size: int = 1
+    unfinished: int = 0
+    note: str = ""
 
 
 def _describe_conflict(stored: dict, layout: StoreLayout, plan: StudyPlan,
@@ -167,6 +185,99 @@ def _check_store(plan: StudyPlan, layout: StoreLayout) -> bool:
         raise StoreError(f"{plan.store}: this store belongs to another grid: {conflict}; "
                          "rerun with --fresh to replace it, or set study.store=PATH.")
     return True
+
+
+def _int_key(cluster: dict, key: str, low: int, null: str | None) -> None:
+    value = cluster.get(key)
+    if value is None:
+        if null is not None:
+            return
+        raise ConfigError(f"cluster.{key}=null: must be an integer >= {low}.")
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        also = f" (or null: {null})" if null else ""
+        raise ConfigError(f"cluster.{key}={value}: must be an integer >= {low}{also}.")
+
+
+def check_address(address: object) -> str:
+    """``address`` as a scheduler address ``tcp://HOST:PORT`` (or ``tls://``); ConfigError if
+    it is not one (a bare ``HOST:PORT`` is taken as tcp)."""
+    match = ADDRESS.match(str(address)) if isinstance(address, str) else None
+    scheme = (match.group("scheme") or "tcp").lower() if match else None
+    if not match or scheme not in ADDRESS_SCHEMES or not 0 < int(match.group("port")) < 65536:
+        raise ConfigError(f"cluster.address={address}: must be a dask scheduler address "
+                          "tcp://HOST:PORT (or tls://HOST:PORT), e.g. "
+                          "cluster.address=tcp://127.0.0.1:8786.")
+    return f"{scheme}://{match.group('host')}:{int(match.group('port'))}"
+
+
+def check_cluster(cluster: dict) -> None:
+    """Validate the ``cluster`` config before anything is started, deleted or written.
+
+    Raises
+    ------
+    ConfigError
+        An unknown ``cluster.name``, a malformed ``cluster.address``, or a count or time
+        that is not in range (one sentence naming key, value and valid range).
+    """
+    name = cluster.get("name")
+    if name not in CLUSTER_NAMES:
+        raise ConfigError(f"cluster.name={name}: must be one of {', '.join(CLUSTER_NAMES)}.")
+    _int_key(cluster, "n_workers", 1, "all cores" if name == "local" else "")
+    _int_key(cluster, "allowed_failures", 0, "dask's default")
+    _int_key(cluster, "batch_size", 1, "automatic")
+    timeout = cluster.get("no_workers_timeout_s")
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(
+            timeout, int | float) or not math.isfinite(timeout) or timeout <= 0):
+        raise ConfigError(f"cluster.no_workers_timeout_s={timeout}: must be a number of "
+                          "seconds > 0.")
+    if name == "address":
+        check_address(cluster.get("address"))
+    if name in JOBQUEUE_CLASSES:
+        _int_key(cluster, "n_jobs", 1, "1")
+        for key in ("cores", "processes"):
+            _int_key(cluster, key, 1, "1")
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+
+
+def probe_scheduler(address: str, timeout_s: float = PROBE_TIMEOUT_S) -> None:
+    """Check within ``timeout_s`` that a dask scheduler answers at ``address``: the TCP
+    connection and dask's handshake and an ``identity`` call, all bounded (a port that
+    speaks another protocol, e.g. the dashboard's HTTP, never completes the handshake).
+
+    Raises
+    ------
+    ConfigError
+        Nothing listens there, or what listens is not a dask scheduler.
+    """
+    from distributed.core import rpc
+
+    hint = "start one with `dask scheduler` and workers with `dask worker ADDRESS`"
+    host, port = address.split("://", 1)[1].rsplit(":", 1)
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise ConfigError(f"cluster.address={address}: nothing answers there "
+                          f"({exc.strerror or exc}); {hint}.") from None
+    if address.startswith("tls://"):
+        return  # the handshake needs the security config: Client's own timeout bounds it
+
+    async def identity() -> dict:
+        async with rpc(address, timeout=timeout_s) as scheduler:
+            return await scheduler.identity()
+
+    try:
+        info = asyncio.run(asyncio.wait_for(identity(), timeout_s))
+    except Exception:  # noqa: BLE001 - whatever answered, it is not a usable scheduler
+        info = None
+    if not isinstance(info, dict) or info.get("type") != "Scheduler":
+        raise ConfigError(f"cluster.address={address}: something listens there but it is not "
+                          f"a dask scheduler (no dask handshake within {timeout_s:g} s, e.g. "
+                          f"the dashboard's HTTP port); {hint}.")
 
 
 def jobqueue_cluster(cluster: dict) -> object:
@@ -243,18 +354,27 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
     """
     name = cluster.get("name")
     if name == "address":
-        address = cluster.get("address")
+        address = check_address(cluster.get("address"))
+        probe_scheduler(address)
         try:
             client = Client(address, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError) as exc:
             raise ConfigError(f"cluster.address={address}: no dask scheduler answered "
-                              f"({exc}); start one with `dask scheduler` and workers with "
-                              "`dask worker ADDRESS`.") from None
+                              f"({_first_line(exc)}); start one with `dask scheduler` and "
+                              "workers with `dask worker ADDRESS`.") from None
         try:
-            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+            patience = float(cluster.get("no_workers_timeout_s") or NO_WORKERS_TIMEOUT_S)
+            try:
+                client.wait_for_workers(1, timeout=patience)
+            except TimeoutError:
+                raise ClusterError(f"cluster.address={address}: no workers for {patience:g} "
+                                   "s (cluster.no_workers_timeout_s); giving up, nothing was "
+                                   "run; start workers with `dask worker "
+                                   f"{address}`.") from None
             yield client
         finally:
-            client.close()
+            with contextlib.suppress(Exception):
+                client.close(timeout=5)
         return
     if name in JOBQUEUE_CLASSES:
         with dask.config.set(scheduler_config(cluster)):
@@ -383,10 +503,15 @@ def _execute(client: Client, plan: StudyPlan, tasks: list[CaseTask], summary: Ru
             if future is None:
                 gave_up = _give_up(plan, summary, batches, patience)
                 break
+            if future is SCHEDULER_LOST:
+                raise SchedulerLostError
             batch = batches.pop(future)
             try:
                 results = future.result()
             except Exception as exc:  # noqa: BLE001 - a lost task is failed cases, not a crash
+                if isinstance(exc, CancelledError) or client.status != "running":
+                    # The scheduler went away: the batch's fate is what the store says.
+                    raise SchedulerLostError from None
                 done = {t.index for t in batch
                         if read_case_status(t.store, t.layout, t.index) == ("ok", t.run_id)}
                 unfinished = [t for t in batch if t.index not in done]
@@ -423,7 +548,15 @@ def _completed(futures: as_completed, client: Client, patience_s: float) -> Iter
         now = time.monotonic()
         if now - checked >= min(1.0, patience_s / 4):
             checked = now
-            if client.nthreads():
+            if client.status != "running":
+                yield SCHEDULER_LOST
+                return
+            try:
+                workers = client.nthreads()
+            except Exception:  # noqa: BLE001 - no answer from the scheduler: it is gone
+                yield SCHEDULER_LOST
+                return
+            if workers:
                 alone_since = None
             elif alone_since is None:
                 alone_since = now
@@ -431,6 +564,37 @@ def _completed(futures: as_completed, client: Client, patience_s: float) -> Iter
                 yield None
                 return
         time.sleep(POLL_S)
+
+
+SCHEDULER_LOST = object()
+"""Yielded by :func:`_completed` when the client lost its scheduler."""
+
+
+class SchedulerLostError(Exception):
+    """The dask scheduler went away during the run (killed, or its job ended)."""
+
+
+def _store_truth(plan: StudyPlan, summary: RunSummary, pending: list[int]) -> int:
+    """Recount ``summary``'s ok/failed cases from the store (what this run committed) and
+    return how many pending cases are still unfinished; the store, not the driver's view of
+    its futures, is the truth (a worker may commit a case the driver never heard of)."""
+    group = zarr.open_group(str(plan.store), mode="r", zarr_format=3)
+    status = np.asarray(group["status"][...], dtype=object).reshape(-1)
+    run_ids = np.asarray(group["run_id"][...], dtype=object).reshape(-1)
+    errors = np.asarray(group["error"][...], dtype=object).reshape(-1) \
+        if "error" in group else np.full(status.shape, "", dtype=object)
+    summary.ok = summary.failed = 0
+    summary.failures = []
+    unfinished = 0
+    for i in pending:
+        if run_ids[i] != summary.run_id or status[i] not in ("ok", "failed"):
+            unfinished += 1
+        elif status[i] == "ok":
+            summary.ok += 1
+        else:
+            summary.failed += 1
+            summary.failures.append((plan.cases[i].grid_case.labels, str(errors[i])))
+    return unfinished
 
 
 def _give_up(plan: StudyPlan, summary: RunSummary, batches: dict, patience_s: float) -> str:
@@ -493,6 +657,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
         run holds its lock. Nothing is written in these cases.
     """
     start = time.perf_counter()
+    check_cluster(plan.cluster)
     if plan.store.exists():
         store_attrs(plan.store)
     local_numba_cache()
@@ -536,10 +701,19 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
                 if gave_up:
                     state = "no workers"
                     echo(gave_up)
+            except SchedulerLostError:
+                state = "scheduler lost"
             finally:
+                summary.unfinished = _store_truth(plan, summary, pending)
                 _record_run(plan, {**record, "state": state, "finished_at": utc_now(),
                                    "ok": summary.ok, "failed": summary.failed,
                                    "skipped": summary.skipped})
+            if state == "scheduler lost":
+                summary.note = (f"the dask scheduler went away during the run (killed, or its "
+                                f"job ended); {summary.ok + summary.failed} cases done are "
+                                f"safe in {plan.store}, {summary.unfinished} unfinished; "
+                                "rerun the same command to finish them.")
+                echo(summary.note)
     summary.elapsed_s = time.perf_counter() - start
     return summary
 

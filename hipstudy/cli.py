@@ -4,17 +4,21 @@ Verbs (``hipstudy VERB --help`` for each):
 
 - ``run [-m] [--study NAME] [--fresh] [--zip NAME=KEY,KEY] [overrides...]``
 - ``status STORE``
+- ``check STORE [--repair]``
 - ``query STORE [--where EXPR] [--vars a,b,c] [--format table|csv|json]``
 - ``wav STORE --case SELECTOR --out FILE.wav``
 - ``report STORE [--compare STORE2 ...] --out DIR [--cases EXPR]``
 
-Exit codes: 0 success, 1 some case failed, 2 a user error (one line on stderr, nothing
-written), 130 interrupted (finished cases are kept; rerun the same command to resume).
+Exit codes: 0 success, 1 some case failed (or ``check`` found damaged cases), 2 a user
+error or a fault (one line on stderr, nothing written), 130 interrupted (finished cases are
+kept; rerun the same command to resume). No fault prints a traceback unless
+``HIPSTUDY_TRACEBACK=1`` is set.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -97,15 +101,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     plan = plan_study(definition, args.overrides, multirun=args.multirun,
                       zips=_zips(args.zip), analyse=not args.no_analysis)
     summary = run_study(plan, fresh=args.fresh, progress=not args.no_progress,
-                        argv=sys.argv)
+                        argv=sys.argv, repair=args.repair)
     print(f"{plan.store}: {summary.ok} ok, {summary.failed} failed, {summary.skipped} "
           f"skipped (already done) in {summary.elapsed_s:.1f} s")
     for labels, error in summary.failures:
         where = ", ".join(f"{k}={v}" for k, v in labels.items()) or "the case"
         print(f"  failed: {where}: {error}")
-    if not plan.grid.axes:
+    if summary.note:
+        print(f"hipstudy: {summary.note}", file=sys.stderr)
+    elif not plan.grid.axes:
         print("\n".join(_format_single(open_study(plan.store))))
-    return EXIT_FAILED_CASES if summary.failed else 0
+    return EXIT_FAILED_CASES if summary.failed or summary.unfinished else 0
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -132,6 +138,38 @@ def cmd_status(args: argparse.Namespace) -> int:
               f"{run.get('finished_at', '…')}, ok {run.get('ok', '?')}, failed "
               f"{run.get('failed', '?')}, skipped {run.get('skipped', '?')}")
     return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    """``hipstudy check``: verify every ok case is complete and readable; ``--repair`` marks
+    the damaged ones for rerun."""
+    from hipstudy.study.lock import StoreLock
+    from hipstudy.study.store import check_store, repair_store
+
+    report = check_store(args.store)
+    if not report.damaged or not args.repair:
+        print(report.sentence())
+        for index, reason in report.damaged[1:]:
+            print(f"  damaged: grid index {list(index)}: {reason}")
+        return EXIT_FAILED_CASES if report.damaged else 0
+    with StoreLock(args.store):
+        marked = repair_store(args.store, report)
+    runs = store_runs(args.store)
+    again = " ".join(runs[-1]["argv"][1:]) if runs and runs[-1].get("argv") else "run ..."
+    print(f"{args.store}: {marked} damaged case{'s' * (marked != 1)} marked for rerun; "
+          f"rerun the study to recompute {'them' if marked != 1 else 'it'} (e.g. hipstudy "
+          f"{again}).")
+    return 0
+
+
+def store_runs(store: str) -> list:
+    """The run records of a store (empty if unreadable)."""
+    from hipstudy.study.store import store_attrs
+
+    try:
+        return list(store_attrs(store).get("runs", []))
+    except HipstudyError:
+        return []
 
 
 def cmd_query(args: argparse.Namespace) -> int:
@@ -222,12 +260,23 @@ def build_parser() -> argparse.ArgumentParser:
                      help="store the time series and counters only (no spectra, stick/slip, "
                      "classification)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--repair", action="store_true", help="check the store first and rerun "
+                     "its damaged cases too (see hipstudy check)")
     run.add_argument("overrides", nargs="*", help="Hydra overrides")
     run.set_defaults(handler=cmd_run)
 
     status = verbs.add_parser("status", help="counts by status, failures, run history")
     status.add_argument("store")
     status.set_defaults(handler=cmd_status)
+
+    check = verbs.add_parser("check", help="verify every ok case is complete and readable",
+                             description="Verify every ok case of a store against its "
+                             "manifest; exit 1 if some are damaged. --repair marks them for "
+                             "rerun (the next hipstudy run recomputes them).")
+    check.add_argument("store")
+    check.add_argument("--repair", action="store_true",
+                       help="mark the damaged cases for rerun")
+    check.set_defaults(handler=cmd_check)
 
     query = verbs.add_parser("query", help="one row per case, selected by an expression")
     query.add_argument("store")
@@ -273,6 +322,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("hipstudy: interrupted; finished cases are kept, rerun the same command to "
               "resume.", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - every fault ends in one sentence
+        if os.environ.get("HIPSTUDY_TRACEBACK"):
+            raise
+        print(f"hipstudy: error: {_fault_sentence(args, exc)}", file=sys.stderr)
+        return EXIT_USER_ERROR
+
+
+def _fault_sentence(args: argparse.Namespace, exc: BaseException) -> str:
+    """One sentence for an unexpected exception: a damaged store, a full disk, or else what
+    failed and how to see the traceback."""
+    import errno
+
+    lines = str(exc).strip().splitlines()
+    brief = f"{type(exc).__name__}: {lines[0][:200]}" if lines else type(exc).__name__
+    store = getattr(args, "store", None)
+    if isinstance(exc, OSError) and exc.errno == errno.ENOSPC:
+        where = exc.filename or store or "the store"
+        return (f"disk full writing {where}; cases done are safe (committed cases are "
+                "never lost); free space and rerun the same command.")
+    if store and args.verb in ("status", "query", "report", "wav"):
+        return (f"{store}: cannot read the store ({brief}); run `hipstudy check {store}` "
+                f"to find the damaged cases and `hipstudy check {store} --repair` to mark them "
+                "for rerun.")
+    return (f"unexpected {brief} (hipstudy {args.verb}); set HIPSTUDY_TRACEBACK=1 to see "
+            "the traceback.")
 
 
 if __name__ == "__main__":

@@ -64,10 +64,14 @@ from hipstudy.study.preload import local_numba_cache
 from hipstudy.study.provenance import git_commit, provenance, utc_now
 from hipstudy.study.store import (
     StoreLayout,
+    check_store,
     create_store,
+    is_half_created,
+    looks_like_store,
     read_case_status,
     read_status,
     remove_store,
+    repair_store,
     store_attrs,
     update_attrs,
 )
@@ -179,7 +183,7 @@ def _check_store(plan: StudyPlan, layout: StoreLayout) -> bool:
     if not plan.store.exists():
         return False
     attrs = store_attrs(plan.store)
-    _, stored_ids = read_status(plan.store)
+    _, stored_ids = read_status(plan.store, damaged_ok=True)
     conflict = _describe_conflict(attrs, layout, plan, stored_ids)
     if conflict:
         raise StoreError(f"{plan.store}: this store belongs to another grid: {conflict}; "
@@ -352,6 +356,32 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
         ``cluster.address`` does not answer, ``cluster.n_workers`` is not positive, or a
         batch preset without dask-jobqueue.
     """
+    with _quiet_dask_logs() as quiet:
+        yield from _dask_client(cluster, n_tasks, quiet)
+
+
+@contextmanager
+def _quiet_dask_logs() -> Iterator[dict]:
+    """Silence distributed's, tornado's and asyncio's log records while hipstudy drives the
+    cluster: every fault they would log (a lost scheduler's reconnect tracebacks, ...) is
+    reported by hipstudy itself in one sentence. They stay silent after a client that lost
+    its scheduler (its background tasks log their cancellation later, at exit)."""
+    prefixes = ("distributed", "tornado", "asyncio")
+    names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in prefixes]
+    loggers = [logging.getLogger(n) for n in {*prefixes, *names}]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    state = {"keep_quiet": False}
+    try:
+        yield state
+    finally:
+        if not state["keep_quiet"]:
+            for lg, level in zip(loggers, levels, strict=True):
+                lg.setLevel(level)
+
+
+def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Client]:
     name = cluster.get("name")
     if name == "address":
         address = check_address(cluster.get("address"))
@@ -373,6 +403,7 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
                                    f"{address}`.") from None
             yield client
         finally:
+            quiet["keep_quiet"] = client.status != "running"
             with contextlib.suppress(Exception):
                 client.close(timeout=5)
         return
@@ -574,6 +605,22 @@ class SchedulerLostError(Exception):
     """The dask scheduler went away during the run (killed, or its job ended)."""
 
 
+def _settle(store: Path, quiet_s: float = 2.0, most_s: float = 30.0) -> None:
+    """Wait until no case of ``store`` changed status for ``quiet_s`` (at most ``most_s``):
+    workers that lost their scheduler still commit the case they were running."""
+    def committed() -> int:
+        status = zarr.open_group(str(store), mode="r", zarr_format=3)["status"][...]
+        return int(np.sum(np.asarray(status, dtype=object) != ""))
+
+    start = last_change = time.monotonic()
+    seen = committed()
+    while time.monotonic() - last_change < quiet_s and time.monotonic() - start < most_s:
+        time.sleep(0.2)
+        now = committed()
+        if now != seen:
+            seen, last_change = now, time.monotonic()
+
+
 def _store_truth(plan: StudyPlan, summary: RunSummary, pending: list[int]) -> int:
     """Recount ``summary``'s ok/failed cases from the store (what this run committed) and
     return how many pending cases are still unfinished; the store, not the driver's view of
@@ -630,7 +677,8 @@ def _tally(plan: StudyPlan, summary: RunSummary, result: dict) -> None:
 
 
 def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
-              echo: Callable[[str], None] = print, argv: list[str] | None = None) -> RunSummary:
+              echo: Callable[[str], None] = print, argv: list[str] | None = None,
+              repair: bool = False) -> RunSummary:
     """Run every case of ``plan`` that is not yet ``ok`` in its store.
 
     Parameters
@@ -645,6 +693,9 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
         Where to print the dashboard address and notes.
     argv : list of str, optional
         The command line, for the run record.
+    repair : bool
+        First check the store (:func:`~hipstudy.study.store.check_store`) and rerun its
+        damaged cases too.
 
     Returns
     -------
@@ -658,8 +709,11 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
     """
     start = time.perf_counter()
     check_cluster(plan.cluster)
-    if plan.store.exists():
-        store_attrs(plan.store)
+    if plan.store.exists() and is_half_created(plan.store):
+        echo(f"{plan.store}: its creation was interrupted (no result in it); recreating it.")
+        fresh = True
+    if plan.store.exists() and not (fresh and looks_like_store(plan.store)):
+        store_attrs(plan.store)  # a damaged hipstudy store may be replaced with --fresh
     local_numba_cache()
     schema, other_sizes = probe_schema(plan)
     layout = layout_of(plan, schema, other_sizes)
@@ -667,8 +721,15 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
     run_id = uuid.uuid4().hex[:12]
     summary = RunSummary(plan.store, run_id)
     with StoreLock(plan.store):
+        if exists and not fresh and repair:
+            report = check_store(plan.store)
+            if report.damaged:
+                repair_store(plan.store, report)
+                echo(f"{plan.store}: {len(report.damaged)} damaged case"
+                     f"{'s' * (len(report.damaged) != 1)} marked for rerun "
+                     f"(first: {report.damaged[0][1]}).")
         if exists and not fresh:
-            status, _ = read_status(plan.store)
+            status, _ = read_status(plan.store, damaged_ok=True)
             flat = np.asarray(status, dtype=object).reshape(-1)
             pending = [i for i, s in enumerate(flat) if s != "ok"]
         else:
@@ -703,6 +764,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
                     echo(gave_up)
             except SchedulerLostError:
                 state = "scheduler lost"
+                _settle(plan.store)
             finally:
                 summary.unfinished = _store_truth(plan, summary, pending)
                 _record_run(plan, {**record, "state": state, "finished_at": utc_now(),
@@ -713,7 +775,6 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
                                 f"job ended); {summary.ok + summary.failed} cases done are "
                                 f"safe in {plan.store}, {summary.unfinished} unfinished; "
                                 "rerun the same command to finish them.")
-                echo(summary.note)
     summary.elapsed_s = time.perf_counter() - start
     return summary
 

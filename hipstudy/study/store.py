@@ -48,7 +48,10 @@ from __future__ import annotations
 
 import asyncio
 import json
+import os
 import shutil
+import uuid
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -62,7 +65,7 @@ from zarr.api import asynchronous as za
 from zarr.codecs import BloscCodec
 from zarr.core.sync import sync
 
-from hipstudy.errors import StoreError
+from hipstudy.errors import DamagedStoreError, StoreError
 
 LAYOUT_VERSION = 1
 """Version of this layout, stored as the root attribute ``hipstudy_store``."""
@@ -81,6 +84,11 @@ BOOKKEEPING = {
     "finished_at": ("1", "end of the simulation and analysis (ISO 8601, UTC)"),
 }
 CASE_WALL_TIME = "case_wall_time"
+DIGEST = "_digest"
+"""Per-case manifest array (not a result): JSON {variable: CRC32 of its case values},
+written with the case's data, before its ``status``; ``hipstudy check`` verifies it."""
+REQUIRED_OK = ("case_id", "config_yaml", "run_id")
+"""Bookkeeping strings an ``ok`` case always has (checked on stores without a manifest)."""
 PER_STUDY_ATTRS = ("hipstudy_version",)
 """Per-case Dataset attrs that are the same for the whole study (kept in provenance)."""
 
@@ -253,13 +261,31 @@ def _template(layout: StoreLayout, case_ids: np.ndarray) -> tuple[xr.Dataset, di
     return xr.Dataset(data, coords=_coords(layout)), encoding
 
 
+def _brief(exc: BaseException) -> str:
+    lines = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {lines[0][:160]}" if lines else type(exc).__name__
+
+
+def damaged(path: str | Path, what: str, whole: bool = False) -> DamagedStoreError:
+    """The one sentence for a damaged store: what is wrong and how to repair it."""
+    if whole:
+        return DamagedStoreError(f"{path}: damaged store: {what}; its results cannot be "
+                                 "located, rerun the study with --fresh to recreate it.")
+    return DamagedStoreError(f"{path}: damaged store: {what}; run `hipstudy check {path} "
+                             "--repair` to mark the damaged cases for rerun, then rerun the "
+                             "study.")
+
+
 def is_store(path: str | Path) -> bool:
     """True if ``path`` is a hipstudy study store."""
     try:
         group = zarr.open_group(str(path), mode="r", zarr_format=3)
+        return "hipstudy_store" in group.attrs
     except (FileNotFoundError, zarr.errors.GroupNotFoundError, ValueError, OSError):
+        if looks_like_store(path):  # its root metadata is damaged, not another file
+            raise damaged(path, "its root metadata (zarr.json) is unreadable",
+                          whole=True) from None
         return False
-    return "hipstudy_store" in group.attrs
 
 
 def store_attrs(path: str | Path) -> dict:
@@ -276,10 +302,18 @@ def store_attrs(path: str | Path) -> dict:
     if not is_store(path):
         raise StoreError(f"{path}: not a hipstudy study store (no Zarr v3 group with a "
                          "hipstudy_store attribute).")
-    attrs = dict(zarr.open_group(str(path), mode="r", zarr_format=3).attrs)
+    try:
+        attrs = dict(zarr.open_group(str(path), mode="r", zarr_format=3).attrs)
+    except Exception as exc:  # noqa: BLE001 - any unreadable metadata is a damaged store
+        raise damaged(path, f"its root metadata (zarr.json) is unreadable ({_brief(exc)})",
+                      whole=True) from None
     if attrs["hipstudy_store"] != LAYOUT_VERSION:
         raise StoreError(f"{path}: hipstudy_store layout {attrs['hipstudy_store']} is not "
                          f"supported (this hipstudy writes layout {LAYOUT_VERSION}).")
+    for key, kind in (("layout", dict), ("study", dict)):
+        if not isinstance(attrs.get(key), kind):
+            raise damaged(path, f"its root attribute {key} is missing or malformed",
+                          whole=True)
     return attrs
 
 
@@ -290,16 +324,52 @@ def create_store(path: str | Path, layout: StoreLayout, case_ids: np.ndarray,
     Data chunks are not written (``compute=False``): they read as the fill value until a
     case is committed.
     """
+    path = Path(path)
     template, encoding = _template(layout, case_ids)
-    template.to_zarr(str(path), mode="w-", compute=False, encoding=encoding,
-                     zarr_format=3, consolidated=False)
-    update_attrs(path, {**attrs, "hipstudy_store": LAYOUT_VERSION,
-                        "layout": layout.fingerprint()})
+    template[DIGEST] = (layout.grid_dims, np.full(layout.grid_shape, "", dtype=object),
+                        {"long_name": "per-case manifest of the written values (JSON)"})
+    encoding[DIGEST] = {"chunks": (1,) * len(layout.grid_dims)}
+    # Laid out beside the store and renamed into place: a kill -9 or a full disk while it
+    # is laid out leaves no half-created store at ``path`` (the next run starts over).
+    for stale in path.parent.glob(f".{path.name}.creating-*"):
+        shutil.rmtree(stale, ignore_errors=True)
+    building = path.with_name(f".{path.name}.creating-{uuid.uuid4().hex[:8]}")
+    try:
+        template.to_zarr(str(building), mode="w-", compute=False, encoding=encoding,
+                         zarr_format=3, consolidated=False)
+        update_attrs(building, {**attrs, "hipstudy_store": LAYOUT_VERSION,
+                                "layout": layout.fingerprint()})
+        os.rename(building, path)
+    finally:
+        shutil.rmtree(building, ignore_errors=True)
+
+
+def looks_like_store(path: str | Path) -> bool:
+    """True if ``path`` is a hipstudy store, possibly damaged or half-created: a directory
+    whose root is a Zarr node (or was being laid out as one) holding the ``case_id`` and
+    ``status`` arrays of a study."""
+    path = Path(path)
+    return path.is_dir() and (path / "case_id" / "zarr.json").is_file() and (
+        path / COMMIT_VARIABLE / "zarr.json").is_file()
+
+
+def is_half_created(path: str | Path) -> bool:
+    """True if ``path`` is a store whose creation was interrupted: its arrays are laid out
+    but its root attributes (written last, before any case runs) are not, so it holds no
+    result. (Stores are now laid out aside and renamed into place; older ones were not.)"""
+    if not looks_like_store(path):
+        return False
+    try:
+        attrs = json.loads((Path(path) / "zarr.json").read_text()).get("attributes", {})
+    except (OSError, ValueError, AttributeError):
+        return False
+    return "hipstudy_store" not in attrs
 
 
 def remove_store(path: str | Path) -> None:
-    """Delete a hipstudy store (refuses anything that is not one)."""
-    store_attrs(path)
+    """Delete a hipstudy store, even a damaged one (refuses anything that is not one)."""
+    if not looks_like_store(path):
+        store_attrs(path)
     shutil.rmtree(path)
 
 
@@ -323,8 +393,29 @@ def _arrays(path: str | Path, layout: StoreLayout) -> dict[str, AsyncArray]:
     key = (str(Path(path).resolve()), json.dumps(layout.fingerprint(), sort_keys=True,
                                                  default=str))
     if key not in _OPEN_ARRAYS:
-        _OPEN_ARRAYS[key] = sync(_open_arrays(str(path), list(layout.schema)))
+        names = list(layout.schema)
+        if (Path(path) / DIGEST / "zarr.json").is_file():  # stores made before it have none
+            names.append(DIGEST)
+        _OPEN_ARRAYS[key] = sync(_open_arrays(str(path), names))
     return _OPEN_ARRAYS[key]
+
+
+def _canonical(values: np.ndarray) -> bytes:
+    """Bytes of one case's values that survive the round trip through the store (NaN in
+    any bit pattern, and a chunk of fill values that zarr never wrote, read alike)."""
+    values = np.asarray(values)
+    if values.dtype == object or values.dtype.kind in "USOT":
+        return json.dumps([str(v) for v in values.reshape(-1)]).encode()
+    if values.dtype.kind == "f":
+        nan = np.isnan(values)
+        return np.where(nan, 0, values).astype(values.dtype).tobytes() + nan.tobytes()
+    return np.ascontiguousarray(values).tobytes()
+
+
+def case_digest(encoded: Mapping[str, np.ndarray]) -> str:
+    """The manifest of one case: JSON {variable: CRC32 of its on-disk values}."""
+    return json.dumps({name: f"{zlib.crc32(_canonical(values)):08x}"
+                       for name, values in sorted(encoded.items())}, sort_keys=True)
 
 
 async def _write_chunks(arrays: Mapping[str, AsyncArray], index: tuple[int, ...],
@@ -365,6 +456,8 @@ def write_case(path: str | Path, layout: StoreLayout, index: Sequence[int],
     encoded = {name: encode_values(array, layout.schema[name]).reshape(
                    tuple(layout.sizes[d] for d in layout.schema[name].dims))
                for name, array in values.items() if name not in (COMMIT_VARIABLE, "case_id")}
+    if DIGEST in arrays:
+        encoded[DIGEST] = np.asarray(case_digest(encoded), dtype=object)
     sync(_write_chunks(arrays, index, encoded))
     commit = np.asarray(str(values[COMMIT_VARIABLE]), dtype=object)
     sync(_write_chunks(arrays, index, {COMMIT_VARIABLE: commit}))
@@ -372,7 +465,8 @@ def write_case(path: str | Path, layout: StoreLayout, index: Sequence[int],
 
 def read_case_status(path: str | Path, layout: StoreLayout,
                      index: Sequence[int]) -> tuple[str, str]:
-    """The committed ``status`` and ``run_id`` of one case (``""`` when not committed)."""
+    """The committed ``status`` and ``run_id`` of one case (``""`` when not committed, or
+    when its chunks are unreadable: the case is then rerun and its chunks rewritten)."""
     arrays = _arrays(path, layout)
     index = tuple(int(i) for i in index)
 
@@ -380,15 +474,51 @@ def read_case_status(path: str | Path, layout: StoreLayout,
         return await asyncio.gather(arrays[COMMIT_VARIABLE].getitem(index),
                                     arrays["run_id"].getitem(index))
 
-    status, run_id = sync(read())
+    try:
+        status, run_id = sync(read())
+    except Exception:  # noqa: BLE001 - a damaged status chunk: the case is to be (re)run
+        return "", ""
     return str(np.asarray(status).item()), str(np.asarray(run_id).item())
 
 
-def read_status(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """The ``status`` and ``case_id`` arrays over the grid (``""``: not committed)."""
-    group = zarr.open_group(str(path), mode="r", zarr_format=3)
-    status = np.asarray(group[COMMIT_VARIABLE][...], dtype=object)
-    case_ids = np.asarray(group["case_id"][...], dtype=object)
+def _read_per_case(array: zarr.Array, fill: object) -> tuple[np.ndarray, list]:
+    """Every case of a per-case scalar array, one chunk at a time; unreadable ones are
+    ``fill`` and listed (flat index, reason)."""
+    out = np.full(array.shape, fill, dtype=object)
+    bad = []
+    for flat, index in enumerate(np.ndindex(*array.shape)):
+        try:
+            out[index] = np.asarray(array[index]).item()
+        except Exception as exc:  # noqa: BLE001 - a damaged chunk, whatever the codec says
+            bad.append((flat, _brief(exc)))
+    return out, bad
+
+
+def read_status(path: str | Path, damaged_ok: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """The ``status`` and ``case_id`` arrays over the grid (``""``: not committed).
+
+    With ``damaged_ok``, a case whose status chunk cannot be read reads as ``""`` (so a
+    run recomputes it); otherwise that is a :class:`~hipstudy.errors.DamagedStoreError`.
+    """
+    try:
+        group = zarr.open_group(str(path), mode="r", zarr_format=3)
+        status_array, id_array = group[COMMIT_VARIABLE], group["case_id"]
+    except Exception as exc:  # noqa: BLE001
+        raise damaged(path, f"its status or case_id array is unreadable ({_brief(exc)})",
+                      whole=True) from None
+    try:
+        case_ids = np.asarray(id_array[...], dtype=object)
+    except Exception as exc:  # noqa: BLE001
+        raise damaged(path, f"its planned case ids are unreadable ({_brief(exc)})",
+                      whole=True) from None
+    try:
+        status = np.asarray(status_array[...], dtype=object)
+    except Exception:  # noqa: BLE001 - find the bad chunks one by one
+        status, bad = _read_per_case(status_array, "")
+        if not damaged_ok:
+            raise damaged(path, f"the status of {len(bad)} case{'s' * (len(bad) != 1)} is "
+                          f"unreadable (first at flat index {bad[0][0]}: {bad[0][1]})"
+                          ) from None
     return status, case_ids
 
 
@@ -416,9 +546,15 @@ def open_study(path: str | Path, mask: bool = True) -> xr.Dataset:
     StoreError
         ``path`` is not a hipstudy store.
     """
-    store_attrs(path)
-    ds = xr.open_zarr(str(path), consolidated=False, zarr_format=3)
-    status = np.asarray(ds[COMMIT_VARIABLE].values, dtype=object)
+    attrs = store_attrs(path)
+    _check_arrays(path, list(attrs["layout"]["variables"]))
+    status, _ = read_status(path)
+    try:
+        ds = xr.open_zarr(str(path), consolidated=False, zarr_format=3)
+    except Exception as exc:  # noqa: BLE001 - a missing or unreadable array
+        raise damaged(path, f"an array's metadata is missing or unreadable ({_brief(exc)})",
+                      whole=True) from None
+    ds = ds.drop_vars([DIGEST], errors="ignore")
     status[status == ""] = "missing"
     for name in ds.data_vars:
         if ds[name].dtype.kind in "US" or ds[name].dtype == object or \
@@ -431,3 +567,147 @@ def open_study(path: str | Path, mask: bool = True) -> xr.Dataset:
             if ds[name].dtype.kind == "f":
                 ds[name] = ds[name].where(ok)
     return ds
+
+
+@dataclass
+class CheckReport:
+    """What :func:`check_store` found.
+
+    Attributes
+    ----------
+    store : Path
+        The store.
+    n_cases, n_ok : int
+        Cases of the grid, and those committed ``ok``.
+    damaged : list of (tuple, str)
+        Grid index and reason of every case to rerun (an ``ok`` case whose data is
+        missing, unreadable or differs from its manifest, or a case whose status is
+        unreadable).
+    verified : str
+        ``manifest`` (each ok case's values against their CRC32s) or ``readable`` (a store
+        from before manifests: every chunk decodes and the bookkeeping is there).
+    """
+
+    store: Path
+    n_cases: int = 0
+    n_ok: int = 0
+    damaged: list = None
+    verified: str = "manifest"
+
+    def sentence(self) -> str:
+        """The one-sentence verdict."""
+        if not self.damaged:
+            return (f"{self.store}: {self.n_ok} of {self.n_cases} cases ok, every ok case "
+                    f"complete and readable (checked: {self.verified}).")
+        index, reason = self.damaged[0]
+        n = len(self.damaged)
+        return (f"{self.store}: {n} damaged case{'s' * (n != 1)} (first at grid index "
+                f"{list(index)}: {reason}); `hipstudy check {self.store} --repair` marks "
+                f"{'them' if n != 1 else 'it'} for rerun, then rerun the study.")
+
+
+def _check_arrays(path: str | Path, names: Sequence[str]) -> None:
+    """Open every array's metadata one by one (a DamagedStoreError naming the first that is
+    missing or unreadable), before xarray opens them all at once."""
+    for name in names:
+        try:
+            zarr.open_array(store=str(path), path=name, mode="r", zarr_format=3)
+        except Exception as exc:  # noqa: BLE001
+            what = "is missing" if isinstance(exc, FileNotFoundError | KeyError) or \
+                "not found" in str(exc).lower() else f"has unreadable metadata ({_brief(exc)})"
+            raise damaged(path, f"its array {name} {what}", whole=True) from None
+
+
+def check_store(path: str | Path) -> CheckReport:
+    """Verify that every ``ok`` case of a store is complete and readable.
+
+    Raises
+    ------
+    DamagedStoreError
+        The store's own metadata (root attributes, an array) is unreadable: nothing can
+        be verified, the study must be rerun with ``--fresh``.
+    """
+    path = Path(path)
+    attrs = store_attrs(path)
+    variables = list(attrs["layout"]["variables"])
+    _check_arrays(path, variables)
+    try:
+        group = zarr.open_group(str(path), mode="r", zarr_format=3)
+        arrays = {name: group[name] for name in variables}
+    except Exception as exc:  # noqa: BLE001
+        raise damaged(path, f"an array's metadata is missing or unreadable ({_brief(exc)})",
+                      whole=True) from None
+    digests = None
+    if DIGEST in group:
+        digests = group[DIGEST]
+    status, bad_status = _read_per_case(arrays[COMMIT_VARIABLE], "")
+    shape = status.shape
+    report = CheckReport(path, int(status.size), 0, [],
+                         "manifest" if digests is not None else "readable")
+    indexes = list(np.ndindex(*shape))
+    for flat, reason in bad_status:
+        report.damaged.append((indexes[flat], f"its status is unreadable ({reason})"))
+    for index in indexes:
+        if status[index] != "ok":
+            continue
+        report.n_ok += 1
+        reason = _check_case(arrays, digests, index)
+        if reason:
+            report.damaged.append((index, reason))
+    report.damaged.sort(key=lambda item: item[0])
+    return report
+
+
+def _check_case(arrays: Mapping[str, zarr.Array], digests: zarr.Array | None,
+                index: tuple[int, ...]) -> str:
+    """Why the ``ok`` case at ``index`` is damaged ("" if it is not)."""
+    values = {}
+    for name, array in arrays.items():
+        if name in (COMMIT_VARIABLE, "case_id"):
+            continue
+        try:
+            values[name] = np.asarray(array[index])
+        except Exception as exc:  # noqa: BLE001
+            return f"{name} is unreadable ({_brief(exc)})"
+    if digests is not None:
+        try:
+            manifest = json.loads(str(np.asarray(digests[index]).item()) or "{}")
+        except Exception as exc:  # noqa: BLE001
+            return f"its manifest is unreadable ({_brief(exc)})"
+        if not manifest:
+            return "it has no manifest (committed without its data)"
+        for name, crc in sorted(manifest.items()):
+            if name not in values:
+                return f"{name} is missing"
+            if f"{zlib.crc32(_canonical(values[name])):08x}" != crc:
+                return f"{name} differs from what was written (a missing or altered chunk)"
+        return ""
+    for name in REQUIRED_OK:
+        if name in values and not str(values[name].item() if values[name].ndim == 0 else
+                                      values[name]):
+            return f"{name} is empty (a missing chunk)"
+    return ""
+
+
+def repair_store(path: str | Path, report: CheckReport, layout: StoreLayout | None = None
+                 ) -> int:
+    """Mark the damaged cases of ``report`` for rerun: every chunk of theirs is rewritten
+    with fill values (so nothing unreadable is left) and their status cleared last.
+    Returns the number of cases marked."""
+    path = Path(path)
+    attrs = store_attrs(path)
+    group = zarr.open_group(str(path), mode="r+", zarr_format=3)
+    names = [n for n in attrs["layout"]["variables"] if n != "case_id"]
+    if DIGEST in group:
+        names.append(DIGEST)
+    for index, _ in report.damaged:
+        for name in [n for n in names if n != COMMIT_VARIABLE] + [COMMIT_VARIABLE]:
+            array = group[name]
+            shape = array.shape[len(index):]
+            fill = array.fill_value
+            if array.dtype == object or array.dtype.kind in "OUST":
+                values = np.full(shape, "", dtype=object)
+            else:
+                values = np.full(shape, np.nan if fill is None else fill, dtype=array.dtype)
+            array[index] = values
+    return len(report.damaged)

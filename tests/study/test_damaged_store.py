@@ -1,0 +1,192 @@
+"""Issue #12 item 6: damaged stores are found, named in one sentence and repaired.
+
+Every ok case has a manifest (CRC32 of each variable's values, written with its data and
+before its status); ``hipstudy check`` verifies it, ``--repair`` marks damaged cases for
+rerun, and status/query/report/run say what is wrong in one sentence, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hipstudy import open_study
+from hipstudy.errors import DamagedStoreError
+from hipstudy.study.store import check_store
+from tests.study.conftest import run_cli
+from tests.study.test_run import assert_same_results
+
+RUN = ["run", "-m", "implant.cup_radius_mm=25,16", "solver.duration_s=0.005",
+       "cluster.n_workers=1", "--no-progress"]
+
+
+@pytest.fixture(scope="module")
+def good_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    work = tmp_path_factory.mktemp("good")
+    store = work / "good.zarr"
+    done = run_cli([*RUN, f"study.store={store}"], work)
+    assert done.returncode == 0, done.stderr
+    return store
+
+
+def _copy(good_store: Path, tmp_path: Path) -> Path:
+    store = tmp_path / "d.zarr"
+    shutil.copytree(good_store, store)
+    return store
+
+
+def _one_sentence(done, code, *texts):
+    assert done.returncode == code, done.stdout + done.stderr
+    assert "Traceback" not in done.stderr and "Task was destroyed" not in done.stderr
+    assert done.stderr.count("\n") == 1, done.stderr
+    for text in texts:
+        assert text in done.stderr, done.stderr
+
+
+def test_a_good_store_checks_clean(good_store, tmp_path):
+    done = run_cli(["check", str(good_store)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == (f"{good_store}: 2 of 2 cases ok, every ok case complete and "
+                           "readable (checked: manifest).\n")
+
+
+def test_a_deleted_chunk_is_found_and_rerun(good_store, tmp_path):
+    store = _copy(good_store, tmp_path)
+    (store / "max_penetration" / "c" / "1").unlink()
+    done = run_cli(["check", str(store)], tmp_path)
+    assert done.returncode == 1
+    assert done.stdout == (f"{store}: 1 damaged case (first at grid index [1]: max_penetration "
+                           "differs from what was written (a missing or altered chunk)); "
+                           f"`hipstudy check {store} --repair` marks it for rerun, then rerun "
+                           "the study.\n")
+    # run --repair checks first and reruns the damaged case only.
+    again = run_cli([*RUN, "--repair", f"study.store={store}"], tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "1 damaged case marked for rerun" in again.stdout
+    assert "1 ok, 0 failed, 1 skipped" in again.stdout
+    assert run_cli(["check", str(store)], tmp_path).returncode == 0
+    assert_same_results(open_study(store), open_study(good_store))
+
+
+@pytest.mark.parametrize("target", ["max_penetration/c/0", "x/c/0/0", "config_yaml/c/1"])
+def test_random_bytes_in_a_chunk(good_store, tmp_path, target):
+    store = _copy(good_store, tmp_path)
+    (store / target).write_bytes(os.urandom(200))
+    name = target.split("/")[0]
+    report = check_store(store)
+    assert len(report.damaged) == 1 and report.damaged[0][1].startswith(f"{name} is unreadable")
+    if name == "max_penetration":
+        query = run_cli(["query", str(store)], tmp_path)
+        _one_sentence(query, 2, f"hipstudy: error: {store}: cannot read the store",
+                      f"run `hipstudy check {store}`")
+        report_dir = tmp_path / "rep"
+        rep = run_cli(["report", str(store), "--out", str(report_dir)], tmp_path)
+        _one_sentence(rep, 2, f"{store}: cannot read the store")
+    repaired = run_cli(["check", str(store), "--repair"], tmp_path)
+    assert repaired.returncode == 0, repaired.stderr
+    assert repaired.stdout.startswith(f"{store}: 1 damaged case marked for rerun; rerun the "
+                                      "study to recompute it (e.g. hipstudy run -m ")
+    assert run_cli(["check", str(store)], tmp_path).returncode == 0
+    ds = open_study(store)
+    assert sorted(ds.status.values) == ["missing", "ok"]
+    # The repaired store reads everywhere again: the bad chunk was rewritten.
+    query = run_cli(["query", str(store), "--vars", "status,max_penetration,config_yaml"],
+                    tmp_path)
+    assert query.returncode == 0, query.stderr
+
+
+def test_a_bad_status_chunk(good_store, tmp_path):
+    store = _copy(good_store, tmp_path)
+    (store / "status" / "c" / "1").write_bytes(os.urandom(50))
+    for verb in ("status", "query"):
+        done = run_cli([verb, str(store)], tmp_path)
+        _one_sentence(done, 2, f"hipstudy: error: {store}: damaged store: the status of 1 case "
+                      "is unreadable (first at flat index 1", f"`hipstudy check {store} "
+                      "--repair`")
+    report = check_store(store)
+    assert [r[0] for r in report.damaged] == [(1,)]
+    assert report.damaged[0][1].startswith("its status is unreadable")
+    # run recomputes a case whose status it cannot read (no --repair needed).
+    again = run_cli([*RUN, f"study.store={store}"], tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "1 ok, 0 failed, 1 skipped" in again.stdout
+    assert_same_results(open_study(store), open_study(good_store))
+
+
+def _truncate_root(store):
+    path = store / "zarr.json"
+    path.write_text(path.read_text()[:100])
+
+
+def _drop_layout(store):
+    path = store / "zarr.json"
+    meta = json.loads(path.read_text())
+    del meta["attributes"]["layout"]
+    path.write_text(json.dumps(meta))
+
+
+@pytest.mark.parametrize(("damage", "what"), [
+    (_truncate_root, "its root metadata (zarr.json) is unreadable"),
+    (lambda s: shutil.rmtree(s / "max_penetration"), "its array max_penetration is missing"),
+    (lambda s: (s / "x" / "zarr.json").write_text('{"zarr_format": 3, "node'),
+     "its array x has unreadable metadata (JSONDecodeError"),
+    (_drop_layout, "its root attribute layout is missing or malformed"),
+    (lambda s: shutil.rmtree(s / "status"), "its array status is missing"),
+])
+def test_damaged_metadata_is_one_sentence_and_fresh_recreates(good_store, tmp_path, damage,
+                                                              what):
+    store = _copy(good_store, tmp_path)
+    damage(store)
+    expected = f"hipstudy: error: {store}: damaged store: {what}"
+    verbs = [["check"], ["query"]]
+    if damage is _truncate_root:
+        verbs += [["status"], ["wav", "--case", "0", "--out", str(tmp_path / "a.wav")]]
+    for verb in verbs:
+        done = run_cli([verb[0], str(store), *verb[1:]], tmp_path)
+        _one_sentence(done, 2, expected, "rerun the study with --fresh to recreate it.")
+    with pytest.raises(DamagedStoreError):
+        open_study(store)
+    if damage is _truncate_root:  # the run itself says so, and --fresh recreates the store
+        done = run_cli([*RUN, f"study.store={store}"], tmp_path)
+        _one_sentence(done, 2, expected)
+        fresh = run_cli([*RUN, "--fresh", f"study.store={store}"], tmp_path)
+        assert fresh.returncode == 0, fresh.stderr
+        assert "2 ok, 0 failed, 0 skipped" in fresh.stdout
+        assert_same_results(open_study(store), open_study(good_store))
+
+
+def test_a_half_created_store_is_recreated(good_store, tmp_path):
+    # What a kill -9 (or ENOSPC) while an older hipstudy laid the store out left behind:
+    # arrays without the root attributes, written last. Stores are now laid out aside and
+    # renamed into place, so this cannot happen any more; an old one is recreated.
+    store = _copy(good_store, tmp_path)
+    path = store / "zarr.json"
+    meta = json.loads(path.read_text())
+    meta["attributes"] = {}
+    path.write_text(json.dumps(meta))
+    done = run_cli([*RUN, f"study.store={store}"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "its creation was interrupted (no result in it); recreating it." in done.stdout
+    assert "2 ok, 0 failed, 0 skipped" in done.stdout
+    assert not list(tmp_path.glob(".d.zarr.creating-*"))
+
+
+def test_stores_are_laid_out_aside_then_renamed(tmp_path, monkeypatch):
+    # A failure while laying out leaves nothing at the store path (and no temporary dir).
+    from hipstudy.study import store as store_module
+
+    def boom(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(store_module, "update_attrs", boom)
+    layout = store_module.StoreLayout({"a": [1.0, 2.0]}, {}, {}, 1000.0, {
+        name: store_module.VariableSpec((), "str", {}) for name in ("case_id", "status")})
+    with pytest.raises(OSError):
+        store_module.create_store(tmp_path / "s.zarr", layout,
+                                  np.array(["x", "y"], dtype=object), {})
+    assert list(tmp_path.iterdir()) == []

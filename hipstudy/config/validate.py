@@ -8,15 +8,33 @@ the key, the value and the valid range, e.g.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import (
+    ConfigAttributeError,
+    ConfigKeyError,
+    InterpolationResolutionError,
+    MissingMandatoryValue,
+    OmegaConfBaseException,
+)
 
 from hipstudy.errors import ConfigError
 from hipstudy.physics.friction import FRICTION_LAWS
 from hipstudy.physics.gait import csv_profile
 
 GAIT_NAMES = ("iso14242_1", "constant", "csv")
+BOOL_KEYS = ("initial.relative", "analysis.lyapunov", "gait.periodic")
+MIN_PERIOD_S = 1e-3
+"""Shortest gait cycle [s] (a table or ``gait.period_s`` below it is a unit mistake)."""
+MAX_BAND_HZ = 5e6
+"""Highest analysis band edge [Hz]: the Nyquist frequency of the highest sample rate."""
+BYTES_PER_SAMPLE = 8 * 48
+"""Rough memory of one output sample of a case on its worker (≈ 20 float64 time series,
+the integrator's buffers and the Lyapunov twin) [B]; see :func:`check_case_size`."""
+MEMORY_FRACTION = 0.5
+"""A case may take at most this fraction of the host's memory."""
 SOLVER_METHODS = ("rkf45", "dopri54")
 
 
@@ -41,15 +59,15 @@ class Rule:
             return f"{'>' if self.open_low else '>='} {self.low:g}"
         if self.high is not None:
             return f"{'<' if self.open_high else '<='} {self.high:g}"
-        return "a finite number"
+        return "finite"
 
 
 RULES = (
     Rule("implant.cup_radius_mm", 0.0, 1000.0, open_low=True),
     Rule("implant.head_mass_kg", 0.0, open_low=True, nullable=True),
-    Rule("material.youngs_modulus_gpa", 0.0, open_low=True),
+    Rule("material.youngs_modulus_gpa", 0.0, 1e4, open_low=True),
     Rule("material.poisson_ratio", -1.0, 0.5, open_low=True, open_high=True),
-    Rule("material.density_kg_m3", 0.0, open_low=True),
+    Rule("material.density_kg_m3", 0.0, 1e6, open_low=True),
     Rule("contact.restitution", 0.0, 1.0, open_low=True),
     Rule("contact.impact_velocity_floor_m_s", 0.0, open_low=True),
     Rule("contact.onset_tolerance_m", 0.0, open_low=True),
@@ -85,6 +103,11 @@ def _fail(key: str, value: object, valid: str) -> ConfigError:
     return ConfigError(f"{key}={value}: must be {valid}.")
 
 
+def _kind_range(kind: str, rule: Rule) -> str:
+    valid = rule.describe()
+    return f"a finite {kind.split()[-1]}" if valid == "finite" else f"{kind} {valid}"
+
+
 def _check_rule(cfg: DictConfig, rule: Rule) -> None:
     value = OmegaConf.select(cfg, rule.key, throw_on_missing=False)
     if value is None:
@@ -93,11 +116,12 @@ def _check_rule(cfg: DictConfig, rule: Rule) -> None:
         raise _fail(rule.key, "null", rule.describe())
     if isinstance(value, bool) or not isinstance(value, int | float):
         kind = "an integer" if rule.integer else "a number"
-        raise _fail(rule.key, value, f"{kind} {rule.describe()}")
+        raise _fail(rule.key, value, _kind_range(kind, rule))
     if rule.integer and not float(value).is_integer():
-        raise _fail(rule.key, value, f"an integer {rule.describe()}")
+        raise _fail(rule.key, value, _kind_range("an integer", rule))
     if not math.isfinite(value):
-        raise _fail(rule.key, value, rule.describe())
+        raise _fail(rule.key, value, _kind_range("a number", rule) if
+                    rule.describe() == "finite" else rule.describe())
     low_bad = rule.low is not None and (value <= rule.low if rule.open_low else value < rule.low)
     high_bad = rule.high is not None and (
         value >= rule.high if rule.open_high else value > rule.high
@@ -107,7 +131,56 @@ def _check_rule(cfg: DictConfig, rule: Rule) -> None:
 
 
 def validate(cfg: DictConfig) -> None:
-    """Check a composed config; raise :class:`ConfigError` at the first invalid key."""
+    """Check a composed config; raise :class:`ConfigError` at the first invalid key.
+
+    A key removed with ``~key`` or an interpolation that cannot be resolved
+    (``${oc.env:NOPE}``, a self-reference) is a ConfigError naming the key, too.
+    """
+    try:
+        OmegaConf.to_container(cfg, resolve=True, throw_on_missing=False)
+        _validate(cfg)
+    except ConfigError:
+        raise
+    except InterpolationResolutionError as exc:
+        raise ConfigError(f"{exc.full_key}: its interpolation cannot be resolved "
+                          f"({_omegaconf_reason(exc)}); give a plain value or a ${{...}} that "
+                          "resolves.") from None
+    except MissingMandatoryValue as exc:
+        raise ConfigError(f"{exc.full_key}=???: needs a value.") from None
+    except (ConfigAttributeError, ConfigKeyError) as exc:
+        raise ConfigError(f"{exc.full_key or exc.key}: missing (removed with ~?); every case "
+                          "needs it, restore it or give a value.") from None
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"{exc.full_key}: {_omegaconf_reason(exc)}.") from None
+
+
+def _omegaconf_reason(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    return text.replace("KeyError raised while resolving interpolation: ", "").strip(
+        "\"'").replace('"', "'").rstrip(".")
+
+
+def _check_bool(cfg: DictConfig, key: str) -> None:
+    value = OmegaConf.select(cfg, key, default=None)
+    if value is not None and not isinstance(value, bool):
+        raise _fail(key, value, "true or false")
+
+
+def _check_band(cfg: DictConfig) -> None:
+    band = OmegaConf.select(cfg, "analysis.band_hz", default=None)
+    rate = float(cfg.solver.sample_rate_hz)
+    ok = OmegaConf.is_list(band) and len(band) == 2 and all(
+        isinstance(b, int | float) and not isinstance(b, bool) and math.isfinite(b)
+        for b in band)
+    if not ok or not 0.0 < band[0] < band[1] <= MAX_BAND_HZ or band[0] >= rate / 2.0:
+        shown = "[" + ", ".join(f"{b:g}" if isinstance(b, int | float) else str(b)
+                                for b in band) + "]" if OmegaConf.is_list(band) else band
+        raise _fail("analysis.band_hz", shown,
+                    f"[LOW, HIGH] in Hz with 0 < LOW < HIGH <= {MAX_BAND_HZ:g} and LOW below "
+                    f"the Nyquist frequency ({rate / 2.0:g}, solver.sample_rate_hz / 2)")
+
+
+def _validate(cfg: DictConfig) -> None:
     for rule in RULES:
         _check_rule(cfg, rule)
     cup, clearance = cfg.implant.cup_radius_mm, cfg.implant.clearance_mm
@@ -120,6 +193,12 @@ def validate(cfg: DictConfig) -> None:
         raise _fail("friction.law", fr.law, "one of " + ", ".join(FRICTION_LAWS))
     if fr.law == "stribeck" and fr.static < fr.dynamic:
         raise _fail("friction.static", fr.static, f">= friction.dynamic ({fr.dynamic:g})")
+    for key in BOOL_KEYS:
+        _check_bool(cfg, key)
+    _check_band(cfg)
+    if cfg.solver.min_step_s > cfg.solver.max_step_s:
+        raise _fail("solver.min_step_s", cfg.solver.min_step_s,
+                    f"<= solver.max_step_s ({cfg.solver.max_step_s:g})")
     if cfg.solver.method not in SOLVER_METHODS:
         raise _fail("solver.method", cfg.solver.method, "one of " + ", ".join(SOLVER_METHODS))
     if cfg.gait.name not in GAIT_NAMES:
@@ -127,13 +206,53 @@ def validate(cfg: DictConfig) -> None:
     for key in ("gait.period_s", "gait.load_n", "gait.load_x_n", "gait.load_scale",
                 "gait.flexion_amplitude_deg", "gait.flexion_mean_deg"):
         if OmegaConf.select(cfg, key, default=None) is not None:
-            low = 0.0 if key in ("gait.period_s", "gait.load_scale") else None
+            if key == "gait.period_s":
+                _check_rule(cfg, Rule(key, MIN_PERIOD_S))
+                continue
+            low = 0.0 if key == "gait.load_scale" else None
             _check_rule(cfg, Rule(key, low, open_low=low is not None))
     if cfg.gait.name == "csv":
         if OmegaConf.is_missing(cfg.gait, "path"):
             raise ConfigError("gait.path=???: gait=csv needs gait.path=FILE.csv (a CSV profile).")
-        csv_profile(cfg.gait.path, periodic=bool(cfg.gait.get("periodic", True)))
+        period = csv_profile(cfg.gait.path, periodic=bool(cfg.gait.get("periodic", True))
+                             ).period_s
+    else:
+        period = float(cfg.gait.get("period_s", 1.0) or 1.0)
     _check_initial(cfg)
+    check_case_size(cfg, period)
+
+
+def host_memory_bytes() -> int | None:
+    """Physical memory of this host [B] (None if unknown)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_case_size(cfg: DictConfig, period_s: float) -> None:
+    """Refuse a case whose output would not fit in memory, before anything starts.
+
+    One case keeps ``duration * solver.sample_rate_hz`` samples of every time series in
+    memory on its worker (:data:`BYTES_PER_SAMPLE` each, roughly): e.g.
+    ``solver.duration_s=1e6`` at 50 kHz is 5e10 samples, ~17 TiB.
+    """
+    sol = cfg.solver
+    duration = sol.duration_s if sol.duration_s is not None else sol.cycles * period_s
+    samples = float(duration) * float(sol.sample_rate_hz)
+    memory = host_memory_bytes()
+    need = samples * BYTES_PER_SAMPLE
+    if memory and need > MEMORY_FRACTION * memory:
+        most_s = MEMORY_FRACTION * memory / BYTES_PER_SAMPLE / float(sol.sample_rate_hz)
+        key, value = (("solver.duration_s", sol.duration_s) if sol.duration_s is not None
+                      else ("solver.cycles", sol.cycles))
+        raise ConfigError(
+            f"{key}={value}: one case would hold {samples:.3g} samples "
+            f"(≈ {need / 2**30:.3g} GiB at solver.sample_rate_hz={sol.sample_rate_hz:g}), more "
+            f"than half this host's memory ({memory / 2**30:.3g} GiB); simulate less time "
+            f"(at most {most_s / (1.0 if key == 'solver.duration_s' else period_s):.3g} "
+            f"{'s' if key == 'solver.duration_s' else 'cycles'}) or lower "
+            "solver.sample_rate_hz.")
 
 
 def _check_initial(cfg: DictConfig) -> None:

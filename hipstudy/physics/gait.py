@@ -21,6 +21,7 @@ Profiles
 
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import dataclass
 from importlib import resources
@@ -178,6 +179,28 @@ _UNITS = {
 """Accepted units per column (matched case-insensitively) and their factor to SI."""
 
 
+MIN_PROFILE_S = 1e-3
+"""Shortest time span of a CSV profile [s] (a shorter one is a unit mistake, and would
+take millions of cycles to simulate a second)."""
+
+
+def _read_rows(path: Path) -> list[list[str]]:
+    """The non-empty, non-comment rows of a CSV, fields stripped of blanks and quotes; a
+    UTF-8 byte-order mark is ignored; binary and non-UTF-8 files are refused."""
+    raw = path.read_bytes()
+    if b"\0" in raw:
+        raise ProfileError(f"gait.path={path}: a binary file, not a CSV text; give a CSV of "
+                           "time, f_x, f_y, omega with units in the header.")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ProfileError(f"gait.path={path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at "
+                           f"offset {exc.start}); save the CSV as UTF-8.") from None
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    return [[field.strip().strip('"').strip("'").strip() for field in row]
+            for row in csv.reader(lines, skipinitialspace=True)]
+
+
 def _parse_header(header: list[str], path: Path) -> list[tuple[str, float]]:
     parsed = []
     for raw in header:
@@ -193,6 +216,11 @@ def _parse_header(header: list[str], path: Path) -> list[tuple[str, float]]:
             raise ProfileError(
                 f"gait.path={path}: column '{raw.strip()}' needs a unit in brackets, one of "
                 f"[{valid}]."
+            )
+        if key in [k for k, _ in parsed]:
+            raise ProfileError(
+                f"gait.path={path}: column '{raw.strip()}' repeats column {key}; give each of "
+                "time, f_x, f_y and omega once."
             )
         parsed.append((key, factors[unit]))
     missing = [c for c in _UNITS if c not in [k for k, _ in parsed]]
@@ -217,12 +245,12 @@ def csv_profile(path: str | Path, periodic: bool = True) -> GaitProfile:
     path = Path(path)
     if not path.is_file():
         raise ProfileError(f"gait.path={path}: no such file; give the path of a CSV profile.")
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    if len(lines) < 3:
+    rows = _read_rows(path)
+    if len(rows) < 3:
         raise ProfileError(f"gait.path={path}: needs a header and at least two rows of data.")
-    columns = _parse_header(lines[0].split(","), path)
+    columns = _parse_header(rows[0], path)
     try:
-        data = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+        data = np.array([[float(v) for v in row] for row in rows[1:]])
     except ValueError as exc:
         raise ProfileError(f"gait.path={path}: a value is not a number ({exc}).") from None
     if data.ndim != 2 or data.shape[1] != len(columns):
@@ -237,6 +265,12 @@ def csv_profile(path: str | Path, periodic: bool = True) -> GaitProfile:
         row = int(np.flatnonzero(np.diff(time) <= 0.0)[0]) + 3
         raise ProfileError(
             f"gait.path={path}: time must increase strictly; it does not at data line {row}."
+        )
+    if time[-1] - time[0] < MIN_PROFILE_S:
+        raise ProfileError(
+            f"gait.path={path}: the profile spans {time[-1] - time[0]:g} s; a gait cycle must "
+            f"span at least {MIN_PROFILE_S:g} s (is the time column in the unit its header "
+            "says?)."
         )
     values = np.vstack([cols["f_x"], cols["f_y"], cols["omega"]])
     if periodic and not np.allclose(values[:, 0], values[:, -1], rtol=1e-9, atol=1e-9):

@@ -22,11 +22,13 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from hipstudy.config import config_dir
 from hipstudy.errors import ConfigError
@@ -75,6 +77,20 @@ def _compose_file(name: str) -> DictConfig:
             return hydra_compose(name)
     except HydraException as exc:
         raise ConfigError(f"--study {name}: {str(exc).splitlines()[0]}") from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = (exc.problem or exc.context or "malformed YAML").rstrip(".")
+        tab = "; indent with spaces, not tabs" if "\t" in (folder / f"{name}.yaml").read_text(
+            errors="replace") else ""
+        raise ConfigError(f"studies/{name}.yaml: not valid YAML{where} ({problem}){tab}; a "
+                          "study is a mapping of description, overrides, grid and zip.") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"studies/{name}.yaml: not valid YAML ({str(exc).splitlines()[0]}); "
+                          "a study is a mapping of description, overrides, grid and zip.") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"studies/{name}.yaml: not UTF-8 text (byte at offset {exc.start}); "
+                          "save it as UTF-8.") from None
     finally:
         GlobalHydra.instance().clear()
 
@@ -98,7 +114,11 @@ def load_study(name: str) -> StudyDefinition:
         Unknown study, unknown top-level key, or a malformed ``grid``/``zip``/``overrides``.
     """
     cfg = _compose_file(name)
-    data = OmegaConf.to_container(cfg, resolve=True)
+    try:
+        data = OmegaConf.to_container(cfg, resolve=True)
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"studies/{name}.yaml {exc.full_key}: its interpolation cannot be "
+                          f"resolved ({str(exc).splitlines()[0]}).") from None
     unknown = sorted(set(data) - set(STUDY_KEYS))
     if unknown:
         raise ConfigError(f"studies/{name}.yaml {unknown[0]}: unknown key; a study has "

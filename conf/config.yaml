@@ -17,3 +17,5 @@ gravity_m_s2: 9.81
 study:
   name: default
   store: results/${study.name}.zarr
+  # Largest grid a run plans without --yes (planning takes ~3 ms per case).
+  max_cases: 10000

@@ -99,7 +99,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     definition = load_study(args.study) if args.study else default_study()
     plan = plan_study(definition, args.overrides, multirun=args.multirun,
-                      zips=_zips(args.zip), analyse=not args.no_analysis)
+                      zips=_zips(args.zip), analyse=not args.no_analysis,
+                      max_cases=float("inf") if args.yes else None,
+                      note=lambda text: print(f"hipstudy: {text}", file=sys.stderr))
     summary = run_study(plan, fresh=args.fresh, progress=not args.no_progress,
                         argv=sys.argv, repair=args.repair)
     print(f"{plan.store}: {summary.ok} ok, {summary.failed} failed, {summary.skipped} "
@@ -117,6 +119,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_status(args: argparse.Namespace) -> int:
     """``hipstudy status``: counts by status, the failures and the run history."""
     from hipstudy.study import open_study
+    from hipstudy.study.lock import is_locked
     from hipstudy.study.query import cases_frame, grid_dims, status_counts
 
     ds = open_study(args.store)
@@ -133,8 +136,12 @@ def cmd_status(args: argparse.Namespace) -> int:
     prov = ds.attrs.get("provenance", {})
     print(f"  created {prov.get('created_at', '?')} on {prov.get('host', '?')} by hipstudy "
           f"{prov.get('hipstudy_version', '?')} ({prov.get('git_commit', '?')})")
+    locked = is_locked(args.store)
     for run in ds.attrs.get("runs", [])[-5:]:
-        print(f"  run {run['run_id']} {run.get('state', '?')}: {run.get('started_at', '?')} → "
+        state = run.get("state", "?")
+        if state == "running" and not locked:
+            state = "interrupted (it ended without closing its record, e.g. kill -9)"
+        print(f"  run {run['run_id']} {state}: {run.get('started_at', '?')} → "
               f"{run.get('finished_at', '…')}, ok {run.get('ok', '?')}, failed "
               f"{run.get('failed', '?')}, skipped {run.get('skipped', '?')}")
     return 0
@@ -214,6 +221,9 @@ def cmd_wav(args: argparse.Namespace) -> int:
     from hipstudy.study import open_study
     from hipstudy.study.query import parse_selector
 
+    if os.path.isdir(args.out):
+        raise StoreError(f"--out {args.out}: is a directory; give a file name, e.g. "
+                         f"--out {os.path.join(args.out, 'squeak.wav')}.")
     ds = open_study(args.store)
     case = ds.isel(parse_selector(ds, args.case))
     if case.status.values.item() != "ok":
@@ -231,8 +241,19 @@ def cmd_wav(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     """``hipstudy report``: the HTML/Markdown comparison report of one or more stores."""
+    from pathlib import Path
+
     from hipstudy.report import build_report
 
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise StoreError(f"--out {args.out}: is a file; give a directory for the report "
+                         "(it is created if missing).")
+    for store in [args.store, *args.compare]:
+        inside = Path(store).resolve()
+        if out.resolve() == inside or inside in out.resolve().parents:
+            raise StoreError(f"--out {args.out}: is inside the store {store}; give a "
+                             "directory outside it (a store holds only its results).")
     index = build_report([args.store, *args.compare], args.out, cases=args.cases)
     print(f"{index}: report of {', '.join([args.store, *args.compare])}")
     return 0
@@ -260,6 +281,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="store the time series and counters only (no spectra, stick/slip, "
                      "classification)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--yes", action="store_true", help="run a grid larger than "
+                     "study.max_cases (default 10000)")
     run.add_argument("--repair", action="store_true", help="check the store first and rerun "
                      "its damaged cases too (see hipstudy check)")
     run.add_argument("overrides", nargs="*", help="Hydra overrides")

@@ -83,3 +83,20 @@ class StoreLock:
             fcntl.flock(self._fd, fcntl.LOCK_UN)
             os.close(self._fd)
             self._fd = None
+
+
+def is_locked(store: str | Path) -> bool:
+    """True if a run holds the lock of ``store`` now (a ``running`` record of a store no
+    run holds was left by a run killed before it could close it, e.g. ``kill -9``)."""
+    path = lock_path(store)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)
+    return False

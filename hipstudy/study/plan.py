@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +31,12 @@ DURATION_ENV = "HIPSTUDY_DURATION_S"
 smoke runs of the README and the docs); it becomes part of each case's config and id."""
 EXECUTION_KEYS = ("study.", "cluster.", "hydra.", "solver.wall_time_limit_s")
 """Override keys that choose where and how cases run: they do not name a store."""
+MAX_CASES = 10_000
+"""Default ``study.max_cases``: a larger grid is refused unless allowed (``--yes``)."""
+ANNOUNCE_CASES = 1_000
+"""Grids above this many cases print their count and planning estimate first."""
+PLAN_S_PER_CASE = 3e-3
+"""Planning time per case (compose, validate, hash) [s], measured on the default config."""
 MAX_SLUG_CHARS = 80
 """Longest readable part of an ad-hoc store name (the hash keeps longer ones distinct)."""
 UNSAFE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._=,+-]")
@@ -141,9 +148,48 @@ def _check_study_name(name: str) -> None:
                           "._=,+- (not empty, no '/' or '..'), e.g. study.name=my_campaign.")
 
 
+def check_grid_size(grid: Grid, max_cases: float | None = None,
+                    note: Callable[[str], None] | None = None) -> int:
+    """The grid's case count, checked before any case is composed.
+
+    A grid above ``study.max_cases`` (default :data:`MAX_CASES`) is refused unless
+    ``max_cases`` (``--yes``: infinity) allows it; above :data:`ANNOUNCE_CASES`, ``note``
+    is told the count and the planning estimate.
+
+    Raises
+    ------
+    ConfigError
+        Too many cases, or a malformed ``study.max_cases``.
+    """
+    n = math.prod(grid.shape)
+    text = next((o.split("=", 1)[1] for o in reversed(grid.fixed)
+                 if o.split("=", 1)[0].lstrip("+") == "study.max_cases"), None)
+    limit = MAX_CASES
+    if text not in (None, "", "null"):
+        try:
+            limit = int(text)
+            if limit < 1:
+                raise ValueError
+        except ValueError:
+            raise ConfigError(f"study.max_cases={text}: must be an integer >= 1.") from None
+    if max_cases is not None:
+        limit = max(limit, max_cases)
+    shape = " x ".join(f"{a.name} ({a.size})" for a in grid.axes)
+    estimate = n * PLAN_S_PER_CASE
+    if n > limit:
+        raise ConfigError(f"the grid {shape} has {n} cases, more than study.max_cases="
+                          f"{limit:g} (planning alone takes ≈ {estimate / 60:.3g} min); set "
+                          f"study.max_cases={n} or pass --yes to run it, or sweep fewer "
+                          "values.")
+    if note is not None and n > ANNOUNCE_CASES:
+        note(f"planning {n} cases ({shape}), ≈ {estimate:.0f} s")
+    return n
+
+
 def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (),
                multirun: bool = False, zips: dict | None = None,
-               analyse: bool = True) -> StudyPlan:
+               analyse: bool = True, max_cases: float | None = None,
+               note: Callable[[str], None] | None = None) -> StudyPlan:
     """Expand a study and the command line into validated cases.
 
     Parameters
@@ -158,6 +204,10 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
         Extra zipped groups (name → keys) on top of the study file's.
     analyse : bool
         Run the analysis on each case.
+    max_cases : float, optional
+        Allow grids up to this many cases whatever ``study.max_cases`` says (``--yes``).
+    note : callable, optional
+        Told the case count and planning estimate of a large grid.
 
     Raises
     ------
@@ -178,6 +228,7 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     env_fixed = [f"solver.duration_s={duration}"] if duration else []
     grid = build_grid(study_name + file_fixed + cli_fixed + env_fixed, file_axes + cli_axes,
                       {**definition.zips, **(zips or {})})
+    check_grid_size(grid, max_cases, note)
     cases, seen = [], {}
     rates, stores = set(), set()
     cfg = None

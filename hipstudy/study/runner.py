@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import errno
 import logging
 import math
 import os
@@ -57,7 +58,7 @@ from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from hipstudy.config import build_case
-from hipstudy.errors import ClusterError, ConfigError, StoreError
+from hipstudy.errors import ClusterError, ConfigError, DiskFullError, StoreError
 from hipstudy.study.lock import StoreLock
 from hipstudy.study.plan import StudyPlan, layout_of, probe_schema
 from hipstudy.study.preload import local_numba_cache
@@ -748,8 +749,16 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
             if exists and fresh:
                 remove_store(plan.store)
             if fresh or not exists:
-                create_store(plan.store, layout, plan.case_ids(),
-                             {"study": plan.to_dict(), "provenance": provenance(), "runs": []})
+                try:
+                    create_store(plan.store, layout, plan.case_ids(),
+                                 {"study": plan.to_dict(), "provenance": provenance(),
+                                  "runs": []})
+                except OSError as exc:
+                    if exc.errno != errno.ENOSPC:
+                        raise
+                    raise DiskFullError(f"disk full creating {plan.store}; nothing was "
+                                        "written; free space and rerun the same "
+                                        "command.") from None
             summary.n_workers = len(client.nthreads())
             plural = "" if summary.n_workers == 1 else "s"
             echo(f"dask dashboard: {_dashboard(client)}  ({summary.n_workers} worker{plural})")
@@ -765,11 +774,22 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
             except SchedulerLostError:
                 state = "scheduler lost"
                 _settle(plan.store)
+            except OSError as exc:
+                if exc.errno != errno.ENOSPC:
+                    raise
+                state = "disk full"
             finally:
-                summary.unfinished = _store_truth(plan, summary, pending)
-                _record_run(plan, {**record, "state": state, "finished_at": utc_now(),
-                                   "ok": summary.ok, "failed": summary.failed,
-                                   "skipped": summary.skipped})
+                # On a full disk, the store's truth and the run record are best effort.
+                with contextlib.suppress(OSError) if state == "disk full" else \
+                        contextlib.nullcontext():
+                    summary.unfinished = _store_truth(plan, summary, pending)
+                    _record_run(plan, {**record, "state": state, "finished_at": utc_now(),
+                                       "ok": summary.ok, "failed": summary.failed,
+                                       "skipped": summary.skipped})
+            if state == "disk full":
+                raise DiskFullError(f"disk full writing {plan.store}; {summary.ok} cases done "
+                                    "are safe; free space and rerun the same command (it "
+                                    "resumes).")
             if state == "scheduler lost":
                 summary.note = (f"the dask scheduler went away during the run (killed, or its "
                                 f"job ended); {summary.ok + summary.failed} cases done are "

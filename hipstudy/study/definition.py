@@ -24,11 +24,13 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from hipstudy.config import config_dir
 from hipstudy.config.compose import STUDIES, user_config_dirs
@@ -101,6 +103,12 @@ def _find(name: str) -> Path:
     return files[name].resolve()
 
 
+def _shown(path: Path) -> str:
+    """How messages name a study file: ``studies/NAME.yaml`` in a studies dir, else its path."""
+    in_dirs = path.parent in {d.resolve() for d in studies_dirs() if d.is_dir()}
+    return f"studies/{path.stem}.yaml" if in_dirs else str(path)
+
+
 def _compose_file(path: Path, label: str) -> DictConfig:
     """Compose one study file; its ``defaults`` may name studies of every studies dir."""
     others = [d.resolve() for d in studies_dirs() if d.is_dir() and d.resolve() != path.parent]
@@ -112,6 +120,20 @@ def _compose_file(path: Path, label: str) -> DictConfig:
             return hydra_compose(path.stem, overrides=overrides)
     except HydraException as exc:
         raise ConfigError(f"--study {label}: {str(exc).splitlines()[0]}") from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = (exc.problem or exc.context or "malformed YAML").rstrip(".")
+        tab = "; indent with spaces, not tabs" if "\t" in path.read_text(errors="replace") \
+            else ""
+        raise ConfigError(f"{_shown(path)}: not valid YAML{where} ({problem}){tab}; a "
+                          "study is a mapping of description, overrides, grid and zip.") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{_shown(path)}: not valid YAML ({str(exc).splitlines()[0]}); "
+                          "a study is a mapping of description, overrides, grid and zip.") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{_shown(path)}: not UTF-8 text (byte at offset {exc.start}); "
+                          "save it as UTF-8.") from None
     finally:
         GlobalHydra.instance().clear()
 
@@ -135,11 +157,14 @@ def load_study(name: str) -> StudyDefinition:
         Unknown study, unknown top-level key, or a malformed ``grid``/``zip``/``overrides``.
     """
     path = _find(name)
-    label = f"studies/{path.stem}.yaml" if path.parent in {
-        d.resolve() for d in studies_dirs() if d.is_dir()} else str(path)
+    label = _shown(path)
     cfg = _compose_file(path, name)
     name = path.stem
-    data = OmegaConf.to_container(cfg, resolve=True)
+    try:
+        data = OmegaConf.to_container(cfg, resolve=True)
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"{label} {exc.full_key}: its interpolation cannot be "
+                          f"resolved ({str(exc).splitlines()[0]}).") from None
     unknown = sorted(set(data) - set(STUDY_KEYS))
     if unknown:
         raise ConfigError(f"{label} {unknown[0]}: unknown key; a study has "

@@ -139,7 +139,9 @@ def test_valid_csv_profile_is_accepted(tmp_path):
     path = tmp_path / "profile.csv"
     path.write_text(f"{GOOD_HEADER}\n0,0,300,0\n0.5,0,3000,1\n1,0,300,0\n")
     case = build_case(compose(["gait=csv", f"gait.path={path}"]))
-    assert case.gait.name == "csv" and case.duration_s == pytest.approx(1.0)
+    # The table spans 1 s, so its period is 1 s; the default run is solver.cycles = 5 of it.
+    assert case.gait.name == "csv" and case.gait.period_s == pytest.approx(1.0)
+    assert case.duration_s == pytest.approx(5.0)
 
 
 @pytest.mark.parametrize("override", ["implant.clearance_mm=-1", "friction=wet",

@@ -98,7 +98,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = parser.parse_args()
-    results = {name: measure_case(ov) for name, ov in
+    # One gait cycle per case (the default run simulates 5), so the figures compare with
+    # the kernel benchmark's and with earlier ones.
+    one_cycle = ["solver.cycles=1", "solver.record_cycles=null"]
+    results = {name: measure_case(one_cycle + ov) for name, ov in
                {"default (dry)": [], "friction=low": ["friction=low"]}.items()}
     x = 4.0 * np.ones(50_000)
     x[0] = 0.3

@@ -553,7 +553,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--skip", nargs="*", default=[], choices=["c", "compile", "scipy"],
                         help="parts to leave out")
     args = parser.parse_args(argv)
-    case = build_case(compose([]))
+    # One gait cycle of the default case (the default run simulates 5 of them).
+    case = build_case(compose(["solver.cycles=1"]))
     fig = {"duration_s": case.duration_s, "sample_rate_hz": case.sample_rate_hz,
            "repeats": args.repeats, "c_flags": " ".join(C_FLAGS)}
     fig["kernel"] = kernel_and_c(case, args.repeats, with_c="c" not in args.skip)

@@ -33,8 +33,9 @@ def message(overrides):
     (["material.youngs_modulus_gpa=1e300"],
      "material.youngs_modulus_gpa=1e+300: must be in (0, 10000]."),
     (["material.density_kg_m3=1e300"], "material.density_kg_m3=1e+300: must be in (0, 1e+06]."),
-    (["+x=${oc.env:NOPE}"], "x: its interpolation cannot be resolved (Environment variable "
-                            "'NOPE' not found); give a plain value or a ${...} that resolves."),
+    (["material.density_kg_m3=${oc.env:NOPE}"],
+     "material.density_kg_m3: its interpolation cannot be resolved (Environment variable "
+     "'NOPE' not found); give a plain value or a ${...} that resolves."),
     (["implant.cup_radius_mm=${implant.cup_radius_mm}"],
      "implant.cup_radius_mm: its interpolation cannot be resolved (Recursive interpolation "
      "detected); give a plain value or a ${...} that resolves."),

@@ -73,6 +73,7 @@ def test_a_deleted_chunk_is_found_and_rerun(good_store, tmp_path):
     assert_same_results(open_study(store), open_study(good_store))
 
 
+@pytest.mark.slow  # 3 damages x 4 CLI calls (~1 min); CI runs it with make test-slow
 @pytest.mark.parametrize("target", ["max_penetration/c/0", "x/c/0/0", "config_yaml/c/1"])
 def test_random_bytes_in_a_chunk(good_store, tmp_path, target):
     store = _copy(good_store, tmp_path)
@@ -130,6 +131,7 @@ def _drop_layout(store):
     path.write_text(json.dumps(meta))
 
 
+@pytest.mark.slow  # 5 damages x 6 CLI calls (~2 min); CI runs it with make test-slow
 @pytest.mark.parametrize(("damage", "what"), [
     (_truncate_root, "its root metadata (zarr.json) is unreadable"),
     (lambda s: shutil.rmtree(s / "max_penetration"), "its array max_penetration is missing"),

@@ -7,8 +7,14 @@ from pathlib import Path
 from hipstudy.report.content import MODEL_SUMMARY, ReportContent, display_rows, matched_rows
 
 
+def _safe(text: str) -> str:
+    """Text from a store (descriptions, labels, errors) with HTML escaped: Markdown renders
+    raw HTML, so a study description must not carry a <script> into the page."""
+    return str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
 def _cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+    return _safe(text).replace("|", "\\|").replace("\n", " ")
 
 
 def _table(header: list[str], rows: list[list[str]]) -> list[str]:
@@ -25,7 +31,7 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
              ""]
     for study in content.studies:
         counts = ", ".join(f"{v} {k}" for k, v in study.counts.items() if k != "total")
-        lines += [f"### Study {study.name}", "", study.description, "",
+        lines += [f"### Study {_safe(study.name)}", "", _safe(study.description), "",
                   f"Store `{study.path}`: {study.counts['total']} grid points ({counts}).", "",
                   "Grid (swept parameters):", ""]
         lines += _table(["axis", "values"], [[a, ", ".join(v)] for a, v in study.grid.items()])
@@ -47,18 +53,18 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
         lines += ["## Differences", ""]
         for name, sentences in content.differences.items():
             lines += [f"### {name} against {content.studies[0].name}", ""]
-            lines += [f"- {s}" for s in sentences] + [""]
+            lines += [f"- {_safe(s)}" for s in sentences] + [""]
             lines += _table(*matched_rows(content.matched_tables[name], content.shared_axes,
                                           (content.studies[0].name, name)))
     lines += ["## Cases", "", content.panel_selection, "", *content.notes, ""]
     for panel in content.panels:
-        lines += [f"### {panel.label}", "", panel.summary, ""]
+        lines += [f"### {_safe(panel.label)}", "", _safe(panel.summary), ""]
         if panel.figure:
-            lines += [f"![{panel.label}]({panel.figure})", ""]
+            lines += [f"![{_safe(panel.label)}]({panel.figure})", ""]
         if panel.audio:
             lines += [f"Squeak audio: [{panel.audio}]({panel.audio}) (level: "
                       f"{panel.audio_level_text()})", ""]
         if panel.note:
-            lines += [panel.note, ""]
+            lines += [_safe(panel.note), ""]
     path.write_text("\n".join(lines), encoding="utf-8")
     return path

@@ -54,6 +54,9 @@ PNG_COLOURS = 256
 """Palette size of the saved PNGs (see :func:`_quantise`)."""
 
 RC_PARAMS = {
+    # Labels come from user data (swept values, study names): a "$" must print as a
+    # dollar sign, not start matplotlib mathtext (which raised on unbalanced "$").
+    "text.parse_math": False,
     "axes.prop_cycle": matplotlib.cycler(color=OKABE_ITO),
     "axes.grid": True,
     "grid.alpha": 0.3,

@@ -129,3 +129,21 @@ def test_bifurcation_diagram_of_a_swept_axis(tmp_path: Path) -> None:
     html = index.read_text(encoding="utf-8")
     assert "figures/bifurcation_clearance_mm.png" in html
     assert (tmp_path / "report" / "figures" / "bifurcation_clearance_mm.png").stat().st_size > 0
+
+
+def test_user_text_cannot_inject_html_or_mathtext(grid_store: Path, tmp_path: Path) -> None:
+    """A study description with <script> is escaped in report.md, and a "$" in a swept
+    value prints as a dollar sign instead of breaking matplotlib's mathtext (issue #12)."""
+    import hipstudy
+    from hipstudy.report.build import build_from_datasets
+    from hipstudy.report.data import numeric_zipped_axes
+
+    ds = numeric_zipped_axes(hipstudy.open_study(grid_store)).load()
+    ds.attrs["study"] = {**ds.attrs.get("study", {}),
+                         "description": "<script>alert(1)</script> dry vs low"}
+    ds = ds.assign_coords(friction=["dry $5", "low $"])
+    index = build_from_datasets([ds], ["inject"], [str(grid_store)], tmp_path / "report")
+    markdown = (tmp_path / "report" / "report.md").read_text(encoding="utf-8")
+    assert "<script>" not in markdown and "&lt;script&gt;" in markdown
+    assert "<script>" not in index.read_text(encoding="utf-8")
+    assert (tmp_path / "report" / "figures" / "classes_cup_radius_mm_friction.png").is_file()

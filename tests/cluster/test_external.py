@@ -8,11 +8,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import zarr
 
 from hipstudy import compose, open_study, simulate
 from tests.study.conftest import hipstudy_env, run_cli
 from tests.study.test_run import assert_same_results
+
+pytestmark = pytest.mark.slow  # real scheduler and workers, ~1 min; CI runs make test-slow
 
 SWEEP_TIMEOUT_S = 90.0
 

@@ -234,6 +234,7 @@ def test_bad_inputs_raise_store_errors(grid_store: Path, unrelated_study: xr.Dat
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow  # ~17 s; CI runs it with make test-slow
 def test_a_100_case_report_lists_every_case_and_limits_the_panels(
         grid_store: Path, tmp_path: Path) -> None:
     # Tables and comparison plots cover all 100 cases; per-case panels stop at 8 (their

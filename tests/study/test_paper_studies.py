@@ -24,6 +24,7 @@ EXPECTED = {
 }
 
 
+@pytest.mark.slow  # 5 studies x ~10 s; CI runs them with make test-slow
 @pytest.mark.parametrize("study", list(EXPECTED))
 def test_reduced_paper_study_has_the_papers_grid(study, tmp_path):
     store = tmp_path / f"{study}.zarr"

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import zarr
 
 from hipstudy import open_study
@@ -101,6 +102,7 @@ def _committed(store: Path) -> int:
     return int(np.sum(np.asarray(status, dtype=object) != ""))
 
 
+@pytest.mark.slow  # ~30 s; CI runs it with make test-slow
 def test_kill_9_then_rerun_completes_each_case_once(tmp_path):
     sweep = ["-m", "implant.cup_radius_mm=range(18,26)", "solver.duration_s=0.02",
              "cluster.n_workers=1", "--no-progress"]

@@ -86,7 +86,7 @@ print(json.dumps({"import_s": imported - start, "first_call_s": done - imported,
 
 def n_output_samples(case: Case) -> int:
     """Rows of the uniform output grid over the case duration (as ``integrate``)."""
-    return int(np.floor(case.duration_s * case.sample_rate_hz + 1e-9)) + 1
+    return case.n_samples
 
 
 def run_numba(case: Case, n_samples: int) -> Stepper:

@@ -185,8 +185,7 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
     for ds, name in zip(datasets, names, strict=True):
         check_study(ds, name)
     sections = [_section(n, p, ds) for n, p, ds in zip(names, paths, datasets, strict=True)]
-    shared = (compare.shared_axes(names, [s.axes for s in sections]) if len(sections) > 1
-              else list(sections[0].axes))
+    shared = compare.shared_axes(names, [s.axes for s in sections])
     limit = max(1, panel_limit // len(sections))
     selections = [select_cases(s.table, cases, limit,
                                cases_frame(ds) if cases is not None else None)

@@ -204,7 +204,9 @@ OUTPUTS: tuple[Output, ...] = (
     Output("response_class", _, "str", None, " / ".join(RESPONSE_CLASSES), "analysis"),
     Output("classification_reason", _, "str", None, None, "analysis"),
     Output("k_01", _, "float64", "1",
-           "Gottwald-Melbourne 0-1 test K of the tangential acceleration", "analysis",
+           "Gottwald-Melbourne 0-1 test K of the tangential acceleration (NaN where the "
+           "deciding rule does not read it: a repeating or converging section, the first "
+           "gait cycle)", "analysis",
            "k_01", "0-1 K", "-", 1.0, "{:.2f}"),
     Output("section_period", _, "float64", "1",
            "period of the stroboscopic section [gait cycles] at solver precision (NaN: none "

@@ -183,7 +183,9 @@ def write_html(content: ReportContent, path: Path) -> Path:
     out.append('<h2 id="results">Results</h2>')
     out.append('<p class="note">One row per case. Squeak peaks are those of the head '
                "acceleration (ẍ and ÿ merged); the class evidence is the classifier's reason, "
-               "λ₁ the tangent-linear Lyapunov exponent and K the 0-1 test statistic.</p>")
+               "λ₁ the tangent-linear Lyapunov exponent and K the 0-1 test statistic (– where the "
+               "rule that decided does not read it: a repeating or converging section, or "
+               "the first gait cycle).</p>")
     for study in content.studies:
         if several:
             out.append(f"<h3>{escape(study.name)}</h3>")

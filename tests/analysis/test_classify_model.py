@@ -1,19 +1,24 @@
 """Model entry point of the classifier: section tolerance and period, and the rules on
 synthetic evidence (one row per rule), plus the data-only rules as a pure function."""
 
+import itertools
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from hipstudy.analysis.classify import (
+    ModelEvidence,
     SeriesEvidence,
     classify_model,
     decide,
+    decide_model,
     section_contraction,
     section_period,
     section_tolerance,
 )
+from hipstudy.analysis.classify.rules import model_reads_zero_one
 from tests.analysis import systems
 
 RTOL, ATOL_POSITION_M, ATOL_VELOCITY_M_S = 1e-6, 1e-12, 1e-8
@@ -247,16 +252,64 @@ def test_data_only_rules_are_a_pure_function_of_the_evidence():
 def test_forced_model_rules_decide_alike_on_the_full_series_evidence(case, make, label,
                                                                       phrase, monkeypatch):
     # classify_model skips, for a forced gait, the observable's data-only period search
-    # (its period is the section's) and, outside rule 5 (model_reads_lines), its spectral
-    # lines: with all of it gathered, every rule row decides alike.
+    # (its period is the section's), outside rule 5 (model_reads_lines) its spectral lines
+    # and outside rules 4-6 (model_reads_zero_one) its 0-1 test: with all of it gathered,
+    # every rule row decides alike, and K differs only where no rule reads it (NaN then).
     from hipstudy.analysis.classify import evidence
 
     gather = evidence.gather_series_evidence
     monkeypatch.setattr(evidence, "gather_series_evidence", lambda *a, **kw: gather(
-        *a, **{**kw, "periodicity": True, "lines": True}))
+        *a, **{**kw, "periodicity": True, "lines": True, "zero_one": True}))
     full, skipped = make(), None
     monkeypatch.undo()
     skipped = make()
     assert (full.label, full.reason, full.cycles_needed) == \
         (skipped.label, skipped.reason, skipped.cycles_needed)
-    assert full.k_01 == skipped.k_01 or (np.isnan(full.k_01) and np.isnan(skipped.k_01))
+    assert full.k_01 == skipped.k_01 or np.isnan(skipped.k_01)
+    # The rows whose K is read, and only those, keep it (the others have no series, or
+    # a contracting section: "contracting section, lambda compatible with 0").
+    reads = {"chaotic, lambda CI above 0", "lambda CI above 0 but the 0-1 test says regular",
+             "lambda CI straddling 0, regular lines", "lambda CI straddling 0, chaotic data",
+             "lambda CI straddling 0, lines of one period", "NaN lambda",
+             "lambda without interval"}
+    assert np.isfinite(skipped.k_01) == (case in reads)
+    assert np.isfinite(full.k_01) == (case in reads
+                                      or case == "contracting section, lambda compatible with 0")
+
+
+def _evidence_grid():
+    """Model evidence over every branch of decide_model: section period 0/1, 0/1/5 section
+    points, forced or not, λ₁ positive/negative/zero/no interval/not computed, a contraction
+    or none."""
+    lambdas = [(0.5, 0.05), (-5.0, 0.5), (0.001, 0.05), (0.5, float("nan")),
+               (float("nan"), float("nan"))]
+    for period, points, forcing, (lam, half), contraction in itertools.product(
+            (0, 1), (0, 1, 5), (GAIT_PERIOD_S, float("nan")), lambdas, (0.6, float("nan"))):
+        if period and points < 2:
+            continue
+        yield ModelEvidence(n_cycles=max(points, 1), n_section_points=points,
+                            section_period=period, section_contraction=contraction,
+                            section_offset=10.0 if np.isfinite(contraction) else float("nan"),
+                            forcing_period=forcing, lyapunov_exponent=lam,
+                            lyapunov_ci_halfwidth=half, lyapunov_threshold=0.02)
+
+
+def test_model_rules_read_k_exactly_where_model_reads_zero_one_says():
+    # Where model_reads_zero_one is False (the 0-1 test is skipped), the label and reason
+    # are those of every other K; where it is True some K changes them, so skipping there
+    # would change a class.
+    series = SeriesEvidence(n_samples=5000, dt=1.0, n_samples_01=5000, line_fraction=0.95,
+                            lyapunov_threshold=0.02)
+    grid = list(_evidence_grid())
+    read = 0
+    for e in grid:
+        outcomes = {
+            (c.label, c.reason) for k in (0.0, 0.5, 0.99, float("nan"))
+            for c in [decide_model(replace(e, series=replace(series, k_01=k)))]}
+        if model_reads_zero_one(e):
+            read += 1
+            assert len(outcomes) > 1, e
+        else:
+            assert len(outcomes) == 1, e
+    # Both kinds occur: 46 of the 80 evidence records do not read K.
+    assert (len(grid), len(grid) - read) == (80, 46)

@@ -89,7 +89,11 @@ excludes 0 (positive/negative as above with T_ref the gait period; without an in
 it is never positive or negative). |mu_max| of the monodromy matrix is reported (stable
 when < 1). The data-only evidence of ``series`` supplies the 0-1 test K and the lines
 (with a forcing period the series is not searched for a period of its own, and its lines
-are measured only where rule 5 reads them: :func:`~.rules.model_reads_lines`).
+are measured only where rule 5 reads them: :func:`~.rules.model_reads_lines`). The 0-1
+test is run only where a rule reads K (:func:`~.rules.model_reads_zero_one`): not for a
+repeating or converging section nor the first gait cycle of a forced gait, whose K is
+NaN. There it would decide nothing and mislead: on the default case's periodic orbit the
+last 20 000 guarded samples of ẍ span under two gait cycles and give K = 0.996.
 
 1. Section repeats with period p: ``periodic``, "periodic, period p gait cycle(s),
    |mu_max| = ..., lambda_1 = ... +- ... 1/s"; ``unresolved`` if lambda_1 is positive.

@@ -30,6 +30,7 @@ from hipstudy.analysis.classify.rules import (
     decide,
     decide_model,
     model_reads_lines,
+    model_reads_zero_one,
 )
 from hipstudy.analysis.classify.spectral import harmonic_family, spectral_lines
 from hipstudy.analysis.classify.zero_one import (
@@ -108,7 +109,8 @@ def gather_series_evidence(values: np.ndarray, dt: float, forcing_period: float 
                            lyapunov_ci_halfwidth: float | None = None,
                            lyapunov_threshold: float | None = None,
                            always_zero_one: bool = False,
-                           periodicity: bool = True, lines: bool = True) -> SeriesEvidence:
+                           periodicity: bool = True, lines: bool = True,
+                           zero_one: bool = True) -> SeriesEvidence:
     """All data-only evidence of a series (arguments as :func:`classify_series`).
 
     The 0-1 test is skipped once a period is found (it misbehaves on periodic
@@ -120,7 +122,11 @@ def gather_series_evidence(values: np.ndarray, dt: float, forcing_period: float 
     model rules of a forced case never read them, and the search cost as much as the
     rest of the series evidence. Without ``lines`` neither the harmonic family nor the
     spectral lines are measured (their fields keep their defaults): the model rules read
-    them in one rule only (:func:`~.rules.model_reads_lines`).
+    them in one rule only (:func:`~.rules.model_reads_lines`). Without ``zero_one`` the
+    0-1 test is not run (``k_01`` NaN, ``n_samples_01`` 0): the model rules do not read K
+    where the section repeats or converges or only the first cycle was run
+    (:func:`~.rules.model_reads_zero_one`), and the test was ~60 % of a one-cycle case's
+    analysis.
     """
     x = np.asarray(values, dtype=float)
     if not dt > 0:
@@ -164,7 +170,7 @@ def gather_series_evidence(values: np.ndarray, dt: float, forcing_period: float 
         if lyapunov_threshold is None
         else float(lyapunov_threshold)
     )
-    if (always_zero_one or not found.get("period_source")) and \
+    if zero_one and (always_zero_one or not found.get("period_source")) and \
             guarded.size >= MIN_ZERO_ONE_SAMPLES:
         k, k_per_c = _zero_one_k(guarded, 100, 0)
         found.update(k_01=k, n_samples_01=int(guarded.size), k_per_c=k_per_c)
@@ -237,12 +243,13 @@ def gather_model_evidence(section: np.ndarray | None, section_tolerance: np.ndar
     if series is None or dt is None:
         return evidence
     # A forced model's period is its section's, and its rules read the observable's lines
-    # in one rule only; an unforced one is decided from the series by the data-only
-    # rules, which need all of it.
+    # in one rule only and its 0-1 test K in rules 4-6 only; an unforced one is decided
+    # from the series by the data-only rules, which need all of it.
     forced = forcing_period is not None
     series_evidence = gather_series_evidence(
         series, dt, forcing_period, always_zero_one=True, periodicity=not forced,
-        lines=not forced or model_reads_lines(evidence))
+        lines=not forced or model_reads_lines(evidence),
+        zero_one=model_reads_zero_one(evidence))
     reference = period if forced else float(dt) * 2**series_evidence.n_halvings
     return replace(evidence, lyapunov_threshold=LYAPUNOV_RELATIVE_THRESHOLD / reference,
                    series=series_evidence)

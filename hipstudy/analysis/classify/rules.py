@@ -126,7 +126,9 @@ class Classification(_SeriesFields, _SectionFields):
     dt : float
         Sampling interval [time unit of the series; 1 for maps].
     k_01 : float
-        0-1 test K (NaN if not computed).
+        0-1 test K; NaN if not computed: too few samples, a period found first (data-only
+        rules), or, for a model trajectory, where the rule that decides does not read it
+        (:func:`model_reads_zero_one`).
     n_halvings, n_samples_01 : int
         Halvings by the oversampling guard; samples the 0-1 test used.
     line_fraction : float
@@ -513,6 +515,26 @@ def model_reads_lines(evidence: ModelEvidence) -> bool:
         return not math.isfinite(e.forcing_period)
     sign = lyapunov_sign(e.lyapunov_exponent, e.lyapunov_ci_halfwidth, e.lyapunov_threshold)
     return sign == "zero" and not math.isfinite(e.section_contraction)
+
+
+def model_reads_zero_one(evidence: ModelEvidence) -> bool:
+    """Whether :func:`decide_model` reads the observable's 0-1 test K on this evidence.
+
+    Not in rules 1-3 (a repeating section, the first gait cycle of a forced gait, a
+    converging section), nor in rule 5's contracting branch or rule 6's "λ₁ negative"
+    branch: there the label and the reason are the same for any K. Everywhere else it does
+    (rule 4, rule 5 without contraction, rule 6 without a usable λ₁, and an unforced gait
+    decided from its series). ``evidence.series`` is not looked at.
+    """
+    e = evidence
+    if e.section_period:
+        return False
+    if e.n_section_points < 2:
+        return not math.isfinite(e.forcing_period)
+    sign = lyapunov_sign(e.lyapunov_exponent, e.lyapunov_ci_halfwidth, e.lyapunov_threshold)
+    if sign == "negative":
+        return False
+    return not (sign == "zero" and math.isfinite(e.section_contraction))
 
 
 def _one_harmonic_family(s: SeriesEvidence) -> bool:

@@ -46,10 +46,11 @@ a dependency and a transaction log for what two writer roles and atomic renames 
 sample), a rate [Hz] dividing the output rate (every k-th sample: decimated), or
 ``none`` (no ``series`` array and no ``time`` dim: scalars only).
 
-Time series are stored as float32, compressed with Blosc-zstd and byte shuffle (about
-0.6 of the float32 size on the default case). float32 keeps 24 significand bits, a
-relative error ≤ 6e-8: ≤ 3 pm on positions within the 50 µm clearance, below the solver's
-``atol_position_m`` and 16x below its ``rtol`` of 1e-6; the penetration is computed in
+Time series are stored as float32, compressed with Blosc-LZ4 (level 5) and byte shuffle
+(:data:`TIME_SERIES_CODEC`: 0.546 of the float32 size on the default one-cycle case).
+float32 keeps 24 significand bits, a relative error ≤ 6e-8: ≤ 3 pm on positions within
+the 50 µm clearance, below the solver's ``atol_position_m`` and 16x below its ``rtol`` of
+1e-6; the penetration is computed in
 float64 before the cast, so its µm-scale values keep the same relative precision.
 Boolean channels are 0/1 (NaN when missing). Every scalar result (maximum penetration,
 forces, frequencies, λ, K) is computed in float64 on the worker from the float64
@@ -120,7 +121,13 @@ FLUSH_S = 2.0
 FLUSH_SHARE = 0.1
 """...and no more often than keeps its write time at this share of the run."""
 TIME_SERIES_DTYPE = np.float32
-TIME_SERIES_CODEC = BloscCodec(cname="zstd", clevel=3, shuffle="shuffle")
+TIME_SERIES_CODEC = BloscCodec(cname="lz4", clevel=5, shuffle="shuffle")
+"""The ``series`` array's compressor. Measured on the default one-cycle case's chunk (17
+channels x 50 001 float32 samples, 3.4 MB; benchmarks/analysis_stages.py --codecs): LZ4
+level 5 compresses it in ~7 ms to 0.546 of its size, zstd level 3 (layout 2 until issue
+#15) in ~34 ms to 0.521, zstd 1 in ~18 ms to 0.541; LZ4 also decodes ~4x faster. So 5 %
+more bytes for a write that is no longer most of a case's overhead. It is recorded in
+each store's array metadata: a store written with zstd reads and resumes with zstd."""
 INT_FILL = -1
 COMMIT_VARIABLE = "status"
 DIGEST = "_digest"

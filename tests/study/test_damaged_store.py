@@ -217,3 +217,41 @@ def test_manifest_crc_is_that_of_the_canonical_bytes(values):
     from hipstudy.study.store import _canonical, _crc
 
     assert _crc(values) == f"{zlib.crc32(_canonical(values)):08x}"
+
+
+def _series_codec(store: Path, case: int) -> str:
+    """The Blosc compressor of a case's ``series`` chunk, read from the chunk's header."""
+    from numcodecs.blosc import cbuffer_complib
+
+    return cbuffer_complib((store / "series" / "c" / str(case) / "0" / "0").read_bytes())
+
+
+def test_a_store_written_with_the_former_zstd_codec_reads_and_resumes(good_store, tmp_path):
+    # Issue #15 changed the series codec from Blosc-zstd (level 3) to Blosc-LZ4. A store
+    # of the former codec (rebuilt here from the good store: its series array's metadata
+    # set to zstd and every chunk rewritten through zarr) must read the same values and
+    # resume: the rerun case is written with the codec the store records, not the new one.
+    import zarr
+
+    from hipstudy.study.store import consolidate
+
+    assert _series_codec(good_store, 0) == "LZ4"
+    store = _copy(good_store, tmp_path)
+    values = zarr.open_array(store / "series", mode="r")[:]
+    meta_path = store / "series" / "zarr.json"
+    meta = json.loads(meta_path.read_text())
+    (blosc,) = [c for c in meta["codecs"] if c["name"] == "blosc"]
+    blosc["configuration"].update(cname="zstd", clevel=3)
+    meta_path.write_text(json.dumps(meta))
+    zarr.open_array(store / "series", mode="r+")[:] = values
+    consolidate(store)
+    assert [_series_codec(store, case) for case in (0, 1)] == ["Zstd", "Zstd"]
+    assert_same_results(open_study(store), open_study(good_store))
+
+    (store / "series" / "c" / "1" / "0" / "0").unlink()
+    again = run_cli([*RUN, "--repair", f"study.store={store}"], tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "1 ok, 0 failed, 1 skipped" in again.stdout
+    assert _series_codec(store, 1) == "Zstd"
+    assert run_cli(["check", str(store)], tmp_path).returncode == 0
+    assert_same_results(open_study(store), open_study(good_store))

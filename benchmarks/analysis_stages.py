@@ -28,7 +28,8 @@ other code is the same in both columns.
 ``--codecs`` prints instead, for the one-cycle case's ``series`` chunk, the write time,
 bytes and read time of each candidate codec through the real write path.
 
-Usage: ``python benchmarks/analysis_stages.py [--repeats 7] [--json] [--codecs]``.
+Usage: ``python benchmarks/analysis_stages.py [--repeats 7] [--json] [--codecs] [--cpu]``
+(``--cpu``: every figure in this process's CPU time instead of wall time).
 """
 
 from __future__ import annotations
@@ -83,6 +84,9 @@ CANDIDATE_CODECS = {
 }
 
 
+CLOCK = [time.perf_counter]
+"""The clock of every figure: wall time, or with ``--cpu`` this process's CPU time (all
+its threads), which a loaded machine's other processes disturb much less."""
 _IN_FORCE = ["after"]
 """The variant :func:`variant` has set."""
 
@@ -104,10 +108,11 @@ def variant(name: str) -> Iterator[None]:
 def _median_s(repeats: int, fn: Callable[[], object]) -> tuple[float, object]:
     """Median wall time [s] of ``repeats`` calls and the last value."""
     times, value = [], None
+    clock = CLOCK[0]
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         value = fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return statistics.median(times), value
 
 
@@ -117,12 +122,13 @@ def _interleaved(repeats: int, fns: dict[str, Callable[[], object]]) -> dict[str
     for name, fn in fns.items():
         with variant(name):
             fn()  # warm
+    clock = CLOCK[0]
     for _ in range(repeats):
         for name, fn in fns.items():
             with variant(name):
-                start = time.perf_counter()
+                start = clock()
                 fn()
-                times[name].append(time.perf_counter() - start)
+                times[name].append(clock() - start)
     return {name: statistics.median(t) for name, t in times.items()}
 
 
@@ -279,7 +285,11 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--codecs", action="store_true")
+    parser.add_argument("--cpu", action="store_true",
+                        help="time with the process's CPU time instead of wall time")
     args = parser.parse_args()
+    if args.cpu:
+        CLOCK[0] = time.process_time
     load = os.getloadavg()
     if args.codecs:
         results = codecs(args.repeats)
@@ -295,10 +305,12 @@ def main() -> None:
     results = {case: measure(ov, args.repeats) for case, ov in CASES.items()}
     load_end = os.getloadavg()
     if args.json:
-        print(json.dumps({"load_average": [load, load_end], "results": results}, indent=2))
+        print(json.dumps({"load_average": [load, load_end], "cpu": args.cpu,
+                          "results": results}, indent=2))
         return
     print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at the start, "
-          f"{load_end[0]:.2f} {load_end[1]:.2f} {load_end[2]:.2f} at the end")
+          f"{load_end[0]:.2f} {load_end[1]:.2f} {load_end[2]:.2f} at the end; clock: "
+          + ("process CPU time" if args.cpu else "wall time"))
     columns = [(case, name) for case in results for name in VARIANTS]
     print(f"{'median [ms]':<26}" + "".join(f"{case + ' ' + name:>18}" for case, name in columns))
     names = [n for n in results["1 cycle"]["after"] if not n.startswith("ratio")]

@@ -17,6 +17,7 @@ from hipstudy import __version__
 from hipstudy.config.case import Case
 from hipstudy.config.spatial_case import SpatialCase
 from hipstudy.solver import kernel as k
+from hipstudy.solver import spatial_kernel as sk
 from hipstudy.solver.integrate import Integration, LyapunovSettings, TangentRun
 from hipstudy.solver.spatial_integrate import SpatialIntegration
 from hipstudy.variables import KERNEL_CHANNELS, SPATIAL_CHANNELS, attrs, outputs_of
@@ -112,6 +113,28 @@ def _tangent_variables(run: Integration) -> dict[str, tuple]:
     return data
 
 
+TRANSPOSE_BLOCK_ROWS = 512
+"""Rows per block of :func:`channel_rows`: 512 rows x ~15 float64 channels (60 kB) stay in
+cache while transposed (one pass over the samples ~0.7 ms instead of ~7 ms for a whole
+``samples.T`` copy or per-column copies of a one-cycle case's 50 001 x 15 samples)."""
+
+
+def channel_rows(samples: np.ndarray) -> np.ndarray:
+    """``samples`` (n_samples, n_channels) as C-contiguous rows (n_channels, n_samples).
+
+    The kernel writes one sample (every channel) per row, so a channel is a strided
+    column; each consumer of a per-case Dataset variable (the analyses, the store's
+    float32 cast) then reads with a stride of a whole row. Transposed once here, block by
+    block, every channel is a contiguous row with the same float64 values.
+    """
+    samples = np.asarray(samples)
+    out = np.empty(samples.shape[::-1], dtype=samples.dtype)
+    for start in range(0, samples.shape[0], TRANSPOSE_BLOCK_ROWS):
+        block = samples[start:start + TRANSPOSE_BLOCK_ROWS]
+        out[:, start:start + block.shape[0]] = block.T
+    return out
+
+
 def trajectory_dataset(case: Case, run: Integration) -> xr.Dataset:
     """The sampled trajectory, solver counters, stroboscopic section and tangent results.
 
@@ -124,9 +147,10 @@ def trajectory_dataset(case: Case, run: Integration) -> xr.Dataset:
     """
     coords = {"time": ("time", run.times_s, {"units": "s", "long_name": "time"})}
     data = {}
+    rows = channel_rows(run.samples)
     for column, name in enumerate(KERNEL_CHANNELS):
-        data[name] = ("time", run.samples[:, column], attrs(name))
-    penetration = run.samples[:, KERNEL_CHANNELS.index("penetration")]
+        data[name] = ("time", rows[column], attrs(name))
+    penetration = rows[KERNEL_CHANNELS.index("penetration")]
     data["in_contact"] = ("time", penetration > 0.0, attrs("in_contact"))
     data.update(_run_variables(run))
     data.update(_tangent_variables(run))
@@ -160,14 +184,15 @@ def spatial_trajectory_dataset(case: SpatialCase, run: SpatialIntegration,
     """
     coords = {"time": ("time", run.times_s, {"units": "s", "long_name": "time"})}
     data = {}
+    rows = dict(zip(sk.CHANNELS, channel_rows(run.samples), strict=True))
     for name, channel in SPATIAL_CHANNELS.items():
-        values = run.channel(channel)
+        values = rows[channel]
         if name == "contact_polar_angle":
             values = np.degrees(values)
         data[name] = ("time", values, attrs(name))
-    penetration = run.channel("penetration")
+    penetration = rows["penetration"]
     data["in_contact"] = ("time", penetration > 0.0, attrs("in_contact"))
-    data["rim_contact"] = ("time", (penetration > 0.0) & (run.channel("rim_contact") > 0.5),
+    data["rim_contact"] = ("time", (penetration > 0.0) & (rows["rim_contact"] > 0.5),
                            attrs("rim_contact"))
     data.update(_run_variables(run))
     data["section_time"] = ("cycle", run.section_times_s, attrs("section_time"))

@@ -40,7 +40,7 @@ def _as_config(cfg_or_overrides: DictConfig | Sequence[str] | None) -> DictConfi
 
 
 def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
-             analyse: bool = True) -> xr.Dataset:
+             analyse: bool = True, *, config_yaml: str | None = None) -> xr.Dataset:
     """Simulate one case and return its result Dataset (SPEC §3).
 
     Parameters
@@ -50,6 +50,10 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     analyse : bool
         Add the analysis results (squeak peaks, stick/slip, contact statistics,
         response class); the time series and counters are always there.
+    config_yaml : str, optional
+        The resolved config's YAML (``OmegaConf.to_yaml(cfg, resolve=True)``) when the
+        caller already has it, as a study task does: the ``config_yaml`` attr, not dumped
+        again (~6 ms of CPU per case). Default: dumped from the config.
 
     Returns
     -------
@@ -64,7 +68,7 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     """
     cfg = _as_config(cfg_or_overrides)
     if model_of(cfg) == "spatial":
-        return _simulate_spatial(cfg, analyse)
+        return _simulate_spatial(cfg, analyse, config_yaml)
     case = build_case(cfg)
     an = cfg.analysis
     settings = lyapunov_settings(cfg)
@@ -72,7 +76,7 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
                     lyapunov=settings if analyse and an.lyapunov else None,
                     section_cycles=int(an.section_cycles))
     run = padded(run, settings)
-    return _finished(trajectory_dataset(case, run), cfg, case, analyse)
+    return _finished(trajectory_dataset(case, run), cfg, case, analyse, config_yaml)
 
 
 def model_of(cfg: DictConfig) -> str:
@@ -80,7 +84,7 @@ def model_of(cfg: DictConfig) -> str:
     return str(cfg.model.name) if "model" in cfg else "planar"
 
 
-def _simulate_spatial(cfg: DictConfig, analyse: bool) -> xr.Dataset:
+def _simulate_spatial(cfg: DictConfig, analyse: bool, config_yaml: str | None) -> xr.Dataset:
     """:func:`simulate` of a ``model=spatial`` case: the spatial kernel (with its
     tangent-linear Lyapunov exponent if ``analysis.lyapunov``, as the planar model), then
     every planar analysis that applies (SPEC §10; no Floquet multipliers)."""
@@ -89,14 +93,16 @@ def _simulate_spatial(cfg: DictConfig, analyse: bool) -> xr.Dataset:
     run = integrate_spatial(case, TABLEAUX[cfg.solver.method],
                             section_cycles=int(cfg.analysis.section_cycles),
                             lyapunov=settings if analyse and cfg.analysis.lyapunov else None)
-    return _finished(spatial_trajectory_dataset(case, run, settings), cfg, case, analyse)
+    return _finished(spatial_trajectory_dataset(case, run, settings), cfg, case, analyse,
+                     config_yaml)
 
 
 def _finished(ds: xr.Dataset, cfg: DictConfig, case: Case | SpatialCase,
-              analyse: bool) -> xr.Dataset:
-    """Both models' last stage: the provenance YAML, the analyses if asked, then only the
-    recorded rows (``solver.record_cycles``; the analyses saw every row)."""
-    ds.attrs["config_yaml"] = resolved_yaml(cfg)
+              analyse: bool, config_yaml: str | None = None) -> xr.Dataset:
+    """Both models' last stage: the provenance YAML (``config_yaml`` if given), the
+    analyses if asked, then only the recorded rows (``solver.record_cycles``; the analyses
+    saw every row)."""
+    ds.attrs["config_yaml"] = resolved_yaml(cfg) if config_yaml is None else config_yaml
     if analyse:
         ds = analyse_case(ds, cfg)
     if case.record_cycles is not None:

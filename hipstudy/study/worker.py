@@ -176,7 +176,10 @@ def run_case(task: CaseTask) -> dict:
     started = utc_now()
     start = time.perf_counter()
     try:
-        ds = simulate(OmegaConf.create(task.config_yaml), analyse=task.analyse)
+        # The task's YAML is the case's resolved config (plan.config_yaml dumps it as
+        # simulate would): it is the Dataset's config_yaml attr as it is.
+        ds = simulate(OmegaConf.create(task.config_yaml), analyse=task.analyse,
+                      config_yaml=task.config_yaml)
         values = conform(ds, task.layout)
         integration = float(ds["wall_time"]) if "wall_time" in ds else np.nan
     except Exception as exc:  # noqa: BLE001 - any failure of one case is data, not a crash

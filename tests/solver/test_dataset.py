@@ -39,3 +39,21 @@ def test_dataset_channels_are_contiguous_rows_of_the_samples():
         np.testing.assert_array_equal(values, run.samples[:, column], err_msg=name)
     penetration = run.samples[:, KERNEL_CHANNELS.index("penetration")]
     np.testing.assert_array_equal(ds["in_contact"].values, penetration > 0.0)
+
+
+def test_simulate_takes_the_callers_resolved_yaml_as_it_is():
+    # A study task carries its case's resolved YAML (tests/study/test_plan_stream.py: equal
+    # to OmegaConf.to_yaml(cfg, resolve=True) of the composed case); simulate then puts it
+    # in the attrs instead of dumping the config again, and nothing else changes.
+    from hipstudy.config.case import resolved_yaml
+
+    cfg = hipstudy.compose(["solver.duration_s=0.005"])
+    dumped = hipstudy.simulate(cfg, analyse=False)
+    assert dumped.attrs["config_yaml"] == resolved_yaml(cfg)
+    given = hipstudy.simulate(cfg, analyse=False, config_yaml=resolved_yaml(cfg))
+    names = [n for n in dumped.variables if n != "wall_time"]
+    assert given.attrs == dumped.attrs
+    for name in names:
+        np.testing.assert_array_equal(given[name].values, dumped[name].values, err_msg=name)
+    marked = hipstudy.simulate(cfg, analyse=False, config_yaml="given: 1\n")
+    assert marked.attrs["config_yaml"] == "given: 1\n"

@@ -16,8 +16,8 @@ machine may be shared: compare the ratios, which share its load), the median ove
   :func:`~hipstudy.study.store.write_series`) into a one-case store.
 
 Then the ratio (Dataset + analyse_case + write) / integration, the acceptance figure of
-issue #15 (target <= 0.10), and the same with the case's config work added (``build_case``
-and the resolved YAML :func:`hipstudy.simulate` puts in the Dataset's attrs), the rest of
+issue #15 (target <= 0.10), and the same with the case's config work added (what a worker
+does before the integration: its task's YAML parsed, then ``build_case``), the rest of
 what a worker spends on a case besides the integration. Each figure is measured twice,
 interleaved repeat by repeat: ``before`` with the two choices issue #15 changed set
 back (the 0-1 test run for every model,
@@ -46,6 +46,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -233,10 +234,11 @@ def measure(overrides: list[str], repeats: int) -> dict[str, dict[str, float]]:
     plain, _ = _median_s(repeats, lambda: integrate(case, tableau, section_cycles=sections))
     run = padded(run, settings)
     dataset, ds = _median_s(repeats, lambda: trajectory_dataset(case, run))
-    config, _ = _median_s(repeats, lambda: (build_case(cfg), resolved_yaml(cfg)))
+    text = resolved_yaml(cfg)
+    config, _ = _median_s(repeats, lambda: build_case(OmegaConf.create(text)))
     for name in VARIANTS:
         out[name].update({"integration": integration, "integration (no tangent)": plain,
-                          "config (case + YAML)": config, "solver Dataset": dataset})
+                          "config (YAML -> case)": config, "solver Dataset": dataset})
     stages = {stage: _interleaved(repeats, {name: fn for name in VARIANTS})
               for stage, fn in _stages(ds, cfg).items()}
     stages["store write"] = _write(cfg, repeats)
@@ -247,7 +249,7 @@ def measure(overrides: list[str], repeats: int) -> dict[str, dict[str, float]]:
         o = out[name]
         o["ratio"] = (o["solver Dataset"] + o["analyse_case"] + o["store write"]) \
             / o["integration"]
-        o["ratio with config"] = o["ratio"] + o["config (case + YAML)"] / o["integration"]
+        o["ratio with config"] = o["ratio"] + o["config (YAML -> case)"] / o["integration"]
     return out
 
 

@@ -92,6 +92,7 @@ MIN_TASK_S = 0.05
 TASKS_PER_WORKER = 4
 """Batching never leaves fewer tasks than this per worker."""
 POLL_S = 0.02
+"""How often [s] the driver looks for finished tasks while none is ready."""
 IN_FLIGHT_PER_THREAD = 4
 """Batches submitted ahead per worker thread; the rest wait, unbuilt, in the driver."""
 MIN_IN_FLIGHT = 16
@@ -343,44 +344,36 @@ def _execute(client: Client, plan: StudyPlan, tasks: Sequence[CaseTask], summary
     bar = tqdm(total=len(tasks), desc=plan.definition.name, unit="case", file=sys.stderr,
                disable=not progress, dynamic_ncols=True, mininterval=0.2)
     patience = float(plan.cluster.get("no_workers_timeout_s") or NO_WORKERS_TIMEOUT_S)
+    watch = WorkerWatch(client, patience)
     gave_up = None
     try:
         with bar:
-            for future in _completed(futures, client, patience, flush_if_due):
-                if future is None:
-                    gave_up = _give_up(plan, summary, batches, patience, writer, queue)
-                    break
-                if future is SCHEDULER_LOST:
-                    raise SchedulerLostError
-                batch = batches.pop(future)
-                try:
-                    results = future.result()
-                except Exception as exc:  # noqa: BLE001 - a lost task is failed cases
-                    if isinstance(exc, CancelledError) or client.status != "running":
-                        # The scheduler went away: the batch's fate is what the store says.
-                        raise SchedulerLostError from None
-                    done = {t.index for t in batch if writer.done(t.index) == ("ok", t.run_id)}
-                    unfinished = [t for t in batch if t.index not in done]
-                    results = [kept_result(t) for t in batch if t.index in done]
-                    if isinstance(exc, KilledWorker) and len(unfinished) > 1:
-                        for task in unfinished:
-                            futures.add(submit((task,)))
-                    else:
-                        for task in unfinished:
-                            reason = _lost(task, exc)
-                            writer.add(failure_record(task, reason))
-                            results.append({"index": task.index, "case_id": task.case_id,
-                                            "status": "failed", "error": reason})
-                for result in results:
-                    if "record" in result:
-                        writer.add(result.pop("record"))
-                    _tally(plan, summary, result)
-                    bar.update(1)
-                flush_if_due()
-                top_up()
-                bar.set_postfix(ok=summary.ok, failed=summary.failed,
-                                remaining=len(tasks) - summary.ok - summary.failed,
-                                refresh=False)
+            try:
+                for future in _completed(futures, watch, flush_if_due):
+                    batch = batches[future]
+                    try:
+                        results = _fetch(future, watch, flush_if_due)
+                    except (NoWorkersLeftError, SchedulerLostError):
+                        raise
+                    except Exception as exc:  # noqa: BLE001 - a lost task is failed cases
+                        if isinstance(exc, CancelledError) or client.status != "running":
+                            # The scheduler went away: the batch's fate is what the store
+                            # says.
+                            raise SchedulerLostError from None
+                        results = _lost_batch(batch, exc, writer, futures, submit)
+                    del batches[future]
+                    for result in results:
+                        if "record" in result:
+                            writer.add(result.pop("record"))
+                        _tally(plan, summary, result)
+                        bar.update(1)
+                    flush_if_due()
+                    top_up()
+                    bar.set_postfix(ok=summary.ok, failed=summary.failed,
+                                    remaining=len(tasks) - summary.ok - summary.failed,
+                                    refresh=False)
+            except NoWorkersLeftError:
+                gave_up = _give_up(plan, summary, batches, patience, writer, queue)
     finally:
         writer.flush()
         summary.compute_s = time.perf_counter() - start
@@ -406,46 +399,99 @@ def _in_flight_limit(client: Client) -> Callable[[], int]:
     return limit
 
 
-def _completed(futures: as_completed, client: Client, patience_s: float,
-               idle: Callable[[], None] = lambda: None) -> Iterator:
-    """The futures of ``futures`` as they finish, then ``None`` if no worker was left for
-    ``patience_s`` while some were unfinished (e.g. every batch job ended at its walltime or
-    was cancelled: dask would wait for new workers for ever). ``idle`` is called while
-    nothing is ready (the driver flushes its gathered cases)."""
-    alone_since = None
-    checked = 0.0
-    while not futures.is_empty():
-        if futures.has_ready():
-            yield next(futures)
-            continue
-        now = time.monotonic()
-        if now - checked >= min(1.0, patience_s / 4):
-            checked = now
-            if client.status != "running":
-                yield SCHEDULER_LOST
-                return
-            try:
-                workers = client.nthreads()
-            except Exception:  # noqa: BLE001 - no answer from the scheduler: it is gone
-                yield SCHEDULER_LOST
-                return
-            if workers:
-                alone_since = None
-            elif alone_since is None:
-                alone_since = now
-            elif now - alone_since >= patience_s:
-                yield None
-                return
-        idle()
-        time.sleep(POLL_S)
+def _lost_batch(batch: tuple[CaseTask, ...], exc: BaseException, writer: CaseWriter,
+                futures: as_completed, submit: Callable) -> list[dict]:
+    """The results of ``batch``, whose task raised ``exc``: its cases a worker committed
+    stay ok; after a :class:`KilledWorker` the others are resubmitted one case a task (one
+    of them may be what kills the workers), otherwise they are recorded failed."""
+    done = {t.index for t in batch if writer.done(t.index) == ("ok", t.run_id)}
+    unfinished = [t for t in batch if t.index not in done]
+    results = [kept_result(t) for t in batch if t.index in done]
+    if isinstance(exc, KilledWorker) and len(unfinished) > 1:
+        for task in unfinished:
+            futures.add(submit((task,)))
+        return results
+    for task in unfinished:
+        reason = _lost(task, exc)
+        writer.add(failure_record(task, reason))
+        results.append({"index": task.index, "case_id": task.case_id, "status": "failed",
+                        "error": reason})
+    return results
 
 
-SCHEDULER_LOST = object()
-"""Yielded by :func:`_completed` when the client lost its scheduler."""
+class NoWorkersLeftError(Exception):
+    """No worker was left for ``cluster.no_workers_timeout_s`` while cases were unfinished
+    (e.g. every batch job ended at its walltime or was cancelled: dask would wait for new
+    workers for ever)."""
 
 
 class SchedulerLostError(Exception):
     """The dask scheduler went away during the run (killed, or its job ended)."""
+
+
+class WorkerWatch:
+    """Whether a run still has a scheduler and workers, asked at most every
+    ``min(1 s, patience_s / 4)``.
+
+    :meth:`check` raises :class:`SchedulerLostError` when the client lost its scheduler
+    and :class:`NoWorkersLeftError` once no worker has been seen for ``patience_s``.
+    """
+
+    def __init__(self, client: Client, patience_s: float) -> None:
+        self.client = client
+        self.patience_s = patience_s
+        self.interval_s = min(1.0, patience_s / 4)
+        self._checked = -math.inf
+        self._alone_since: float | None = None
+
+    def check(self) -> None:
+        """Ask the scheduler (if due); raise if the run cannot go on."""
+        now = time.monotonic()
+        if now - self._checked < self.interval_s:
+            return
+        self._checked = now
+        if self.client.status != "running":
+            raise SchedulerLostError
+        try:
+            workers = self.client.nthreads()
+        except Exception:  # noqa: BLE001 - no answer from the scheduler: it is gone
+            raise SchedulerLostError from None
+        if workers:
+            self._alone_since = None
+        elif self._alone_since is None:
+            self._alone_since = now
+        elif now - self._alone_since >= self.patience_s:
+            raise NoWorkersLeftError
+
+
+def _completed(futures: as_completed, watch: WorkerWatch,
+               idle: Callable[[], None] = lambda: None) -> Iterator:
+    """The futures of ``futures`` as they finish, while ``watch`` finds the run can go on
+    (its exceptions propagate). ``idle`` is called while nothing is ready (the driver
+    flushes its gathered cases)."""
+    while not futures.is_empty():
+        if futures.has_ready():
+            yield next(futures)
+            continue
+        watch.check()
+        idle()
+        time.sleep(POLL_S)
+
+
+def _fetch(future: object, watch: WorkerWatch, idle: Callable[[], None]) -> list[dict]:
+    """The result of a finished ``future``, waited for in slices of ``watch.interval_s``
+    while ``watch`` finds the run can go on (its exceptions propagate).
+
+    A worker that dies after its task finished but before the driver fetched the result
+    takes the result with it; dask then recomputes the task, and with no worker left an
+    unbounded ``future.result()`` waits for ever (seen after a SLURM ``scancel``).
+    """
+    while True:
+        try:
+            return future.result(timeout=watch.interval_s)
+        except TimeoutError:
+            watch.check()
+            idle()
 
 
 def _store_truth(plan: StudyPlan, summary: RunSummary, pending: list[int]) -> int:

@@ -123,3 +123,32 @@ def test_scheduler_killed_mid_run_is_one_sentence_and_the_store_truth(dask_proce
     unfinished = int((status == "").sum())
     assert f"{unfinished} unfinished" in note[0]
     assert open_study(store).attrs["runs"][-1]["state"] == "scheduler lost"
+
+
+def test_a_result_lost_with_its_worker_ends_in_the_give_up_not_a_hang():
+    # The SLURM cancel test's hang, reproduced in-process: a task finished, then its only
+    # worker closed before the driver fetched the result. dask marks the result lost and
+    # waits to recompute it; with no worker left a plain future.result() never returns
+    # (checked below for 2 s). The driver's fetch must end with NoWorkersLeftError after
+    # the patience (0.5 s) plus at most two watch intervals (0.125 s each): bound 3 s,
+    # generous for a loaded machine.
+    from distributed import Client, LocalCluster, wait
+
+    from hipstudy.study.runner import NoWorkersLeftError, WorkerWatch, _fetch
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        future = client.submit(lambda: [{"index": ()}], pure=False)
+        wait(future)
+        worker = next(iter(cluster.workers.values()))
+        client.sync(worker.close)
+        deadline = time.monotonic() + 10
+        while client.nthreads() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert future.status == "lost" and not client.nthreads()
+        with pytest.raises(TimeoutError):
+            future.result(timeout=2)
+        start = time.monotonic()
+        with pytest.raises(NoWorkersLeftError):
+            _fetch(future, WorkerWatch(client, patience_s=0.5), lambda: None)
+        assert time.monotonic() - start < 3.0

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import signal
 import subprocess
 import sys
 import threading
@@ -71,7 +72,10 @@ class Driver:
         self.start = time.monotonic()
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "hipstudy.cli", "run", *args], cwd=cwd,
-            env=dict(slurm.env, PYTHONPATH=str(REPO)), stdout=subprocess.PIPE,
+            # PYTHONFAULTHANDLER: a driver that outlives its timeout is sent SIGABRT and
+            # prints every thread's stack to stderr before it is killed (see wait()).
+            env=dict(slurm.env, PYTHONPATH=str(REPO), PYTHONFAULTHANDLER="1"),
+            stdout=subprocess.PIPE,
             stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
         self._threads = [threading.Thread(target=self._read, daemon=True),
                          threading.Thread(target=lambda: self.err.extend(self.proc.stderr),
@@ -91,16 +95,28 @@ class Driver:
             time.sleep(0.2)
 
     def wait(self, timeout: float = RUN_TIMEOUT_S) -> tuple[int, str, str]:
+        """The driver's exit code, stdout and stderr; past ``timeout`` it is sent SIGABRT
+        (its threads' stacks go to stderr), then killed, and the test fails with what it
+        printed, its stacks and the squeue samples of its last 30 s."""
         try:
             self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.send_signal(signal.SIGABRT)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self.proc.wait(timeout=10)
         finally:
             if self.proc.poll() is None:
                 self.proc.kill()
                 self.proc.wait()
         for thread in self._threads:
             thread.join(timeout=10)
-        return (self.proc.returncode, "\n".join(line for _, line in self.lines),
-                "".join(self.err))
+        out = "\n".join(line for _, line in self.lines)
+        err = "".join(self.err)
+        if self.proc.returncode == -signal.SIGABRT:
+            recent = [jobs for t, jobs in self.jobs if t > time.monotonic() - 40]
+            pytest.fail(f"the driver did not end within {timeout:g} s\n--- stdout\n{out}\n"
+                        f"--- stderr (stacks)\n{err}\n--- squeue\n{recent}")
+        return self.proc.returncode, out, err
 
     def first(self, pattern: str) -> float | None:
         """When a stdout line matching ``pattern`` was printed (monotonic), or None."""
@@ -161,11 +177,6 @@ def test_demo_study_runs_in_a_slurm_job(slurm, tmp_path):
           f"({ds.status.size} cases x 0.02 s); driver {time.monotonic() - driver.start:.1f} s")
 
 
-@pytest.mark.xfail(strict=False, raises=subprocess.TimeoutExpired, reason=(
-    "known bug, open: once the cancel lands mid-study (since the test waits on the workers' "
-    "series chunks, 2026-12-15), the driver sometimes does not give up within 300 s although "
-    "cluster.no_workers_timeout_s=10 (1 of 2 runs on this machine; the other passed). The "
-    "give-up path after the streaming-planning runner change is the suspect."))
 def test_cancelled_job_fails_the_unfinished_cases_and_a_new_job_resumes(slurm, tmp_path):
     # 0.5 s cases (about 1 s of wall time each): ten of them on the job's worker outlast a
     # few driver flushes, and the cancel waits on the worker's progress (its series
@@ -190,7 +201,10 @@ def test_cancelled_job_fails_the_unfinished_cases_and_a_new_job_resumes(slurm, t
     lines = out.splitlines()
     summary = next(line for line in lines if line.startswith(f"{message}: "))
     lost = int(re.search(r": (\d+) unfinished cases? recorded failed\.$", summary).group(1))
-    assert 1 <= lost <= 8
+    # At least one case was unfinished when the job went. Every case may be: the two
+    # workers' finished results can die with them before the driver fetches them (they are
+    # then recomputed, and with no worker left the driver gives up on them too).
+    assert 1 <= lost <= 10
     assert f"cancelled.zarr: {10 - lost} ok, {lost} failed, 0 skipped" in out, out
     assert gave_up_after < NO_WORKERS_S + 30, gave_up_after
     ds = open_study(store, mask=False)

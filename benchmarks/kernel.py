@@ -108,11 +108,20 @@ def run_numba(case: Case, n_samples: int) -> Stepper:
 # --- C ----------------------------------------------------------------------------------
 
 
+def compile_c(source: Path, directory: Path) -> ctypes.CDLL:
+    """Compile the C file ``source`` with gcc (:data:`C_FLAGS`) into ``directory``, load it.
+
+    Shared by the planar (:func:`build_c`) and the spatial mirror
+    (``benchmarks/spatial_kernel.py``), so both are built alike.
+    """
+    library = directory / f"{source.stem}.so"
+    subprocess.run(["gcc", *C_FLAGS, "-o", str(library), str(source), "-lm"], check=True)
+    return ctypes.CDLL(str(library))
+
+
 def build_c(directory: Path) -> ctypes.CDLL:
     """Compile ``benchmarks/c/hip_rkf45.c`` with gcc into ``directory`` and load it."""
-    library = directory / "hip_rkf45.so"
-    subprocess.run(["gcc", *C_FLAGS, "-o", str(library), str(C_SOURCE), "-lm"], check=True)
-    lib = ctypes.CDLL(str(library))
+    lib = compile_c(C_SOURCE, directory)
     doubles = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
     ints = np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")
     lib.hip_advance.restype = ctypes.c_int

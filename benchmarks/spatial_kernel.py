@@ -26,6 +26,7 @@ differ (its error takes part in the step control), so the ratio is per step atte
 from __future__ import annotations
 
 import argparse
+import ctypes
 import sys
 import time
 from pathlib import Path
@@ -36,6 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from benchmarks import kernel as planar_bench  # noqa: E402  (its C build and C run)
 from hipstudy.config import build_case, compose  # noqa: E402
 from hipstudy.config.spatial_case import spatial_case  # noqa: E402
 from hipstudy.physics.spatial import iso14242_1_rotations  # noqa: E402
@@ -43,6 +45,58 @@ from hipstudy.solver import kernel as k  # noqa: E402
 from hipstudy.solver import spatial_kernel as sk  # noqa: E402
 from hipstudy.solver.integrate import LyapunovSettings, Stepper, start_lyapunov  # noqa: E402
 from hipstudy.solver.spatial_integrate import SpatialStepper  # noqa: E402
+
+SPATIAL_C_SOURCE = ROOT / "benchmarks" / "c" / "hip_spatial_rkf45.c"
+
+
+def build_spatial_c(directory: Path) -> ctypes.CDLL:
+    """Compile ``benchmarks/c/hip_spatial_rkf45.c`` into ``directory`` and load it (the
+    planar benchmark's gcc call and flags, :func:`benchmarks.kernel.compile_c`)."""
+    lib = planar_bench.compile_c(SPATIAL_C_SOURCE, directory)
+    doubles = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
+    ints = np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")
+    lib.hip_spatial_advance.restype = ctypes.c_int
+    lib.hip_spatial_advance.argtypes = [
+        ctypes.c_double, ctypes.c_int64, doubles, doubles, ctypes.c_int64, doubles, doubles,
+        ctypes.c_double, doubles, ctypes.c_int64, doubles, ctypes.c_int64, doubles, ints,
+        doubles, ctypes.c_int64,
+    ]
+    return lib
+
+
+def run_spatial_numba(case, n_samples: int) -> SpatialStepper:
+    """One plain integration of the spatial ``case`` over ``case.duration_s`` through the
+    library's :class:`SpatialStepper` (``n_samples`` output rows, 0: no sampling)."""
+    stepper = SpatialStepper(case, n_samples)
+    if not stepper.run_until(case.duration_s, float("inf")):
+        raise RuntimeError(f"spatial numba kernel failed: {stepper.error}")
+    return stepper
+
+
+def run_spatial_c(lib: ctypes.CDLL, case, n_samples: int) -> tuple[float, SpatialStepper]:
+    """One integration by the C mirror on the inputs :class:`SpatialStepper` gives the
+    numba kernel (parameter vector, load table, rotation series, breakpoints).
+
+    Returns
+    -------
+    tuple of (float, SpatialStepper)
+        Wall time [s] and a SpatialStepper whose state, counters and output the C code
+        filled (the stepper is only the container, as in :func:`benchmarks.kernel.run_c`).
+    """
+    run = SpatialStepper(case, n_samples)
+    knots, values, slopes, load_period, _ = run.profile  # the load's ω is not used
+    values = np.ascontiguousarray(values)
+    slopes = np.ascontiguousarray(slopes)
+    rotations = np.ascontiguousarray(run.rotations)
+    start = time.perf_counter()
+    status = lib.hip_spatial_advance(
+        case.duration_s, 2**62, run.params, knots, knots.size, values, slopes, load_period,
+        rotations, rotations.shape[1], run.breakpoints, run.breakpoints.size, run.state,
+        run.counters, run.out, n_samples)
+    elapsed = time.perf_counter() - start
+    if status != sk.STATUS_DONE:
+        raise RuntimeError(f"spatial C version stopped with status {status}")
+    return elapsed, run
 
 
 def timed(make, duration_s, repeats):

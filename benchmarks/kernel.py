@@ -132,7 +132,8 @@ def build_c(directory: Path) -> ctypes.CDLL:
     return lib
 
 
-def run_c(lib: ctypes.CDLL, case: Case, n_samples: int) -> tuple[float, Stepper]:
+def run_c(lib: ctypes.CDLL, case: Case, n_samples: int,
+          clock=time.perf_counter) -> tuple[float, Stepper]:
     """One integration by the C version on the inputs :class:`Stepper` gives the kernel.
 
     Parameters
@@ -143,22 +144,25 @@ def run_c(lib: ctypes.CDLL, case: Case, n_samples: int) -> tuple[float, Stepper]
         The case, integrated over ``case.duration_s``.
     n_samples : int
         Output rows to fill (0: no output sampling).
+    clock : callable
+        The clock the call is timed with [s] (wall time by default; ``time.thread_time``
+        for CPU time, as ``benchmarks/spatial_kernel.py`` does on a shared machine).
 
     Returns
     -------
     tuple of (float, Stepper)
-        Wall time [s] and a Stepper whose state, counters and output the C code filled
+        Time by ``clock`` [s] and a Stepper whose state, counters and output the C code filled
         (the Stepper is only the container here).
     """
     run = Stepper(case, n_samples)
     knots, values, slopes, period, omega_sine = run.profile
     values = np.ascontiguousarray(values)
     slopes = np.ascontiguousarray(slopes)
-    start = time.perf_counter()
+    start = clock()
     status = lib.hip_advance(case.duration_s, 2**62, run.params, knots, knots.size, values,
                              slopes, period, omega_sine, run.state, run.counters, run.out,
                              n_samples)
-    elapsed = time.perf_counter() - start
+    elapsed = clock() - start
     if status != k.STATUS_DONE:
         raise RuntimeError(f"C version stopped with status {status}")
     return elapsed, run

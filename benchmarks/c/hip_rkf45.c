@@ -96,8 +96,12 @@ static inline double friction_coefficient(double v, int law, double mu_s, double
     return (mu_d + (mu_s - mu_d) * exp(-ratio * ratio)) * direction;
 }
 
-static inline Rhs rhs(const Model *m, double t, double x, double y, double vx, double vy,
-                      double impact_v) {
+/* always_inline: gcc 12 -O3 kept rhs out of line (four call sites), returning its struct
+ * through memory and computing the outputs a stage does not use: 658 against 508 ns per
+ * step inlined (CPU time, default case 0.2 s, no output; benchmarks/spatial_kernel.py). */
+static inline __attribute__((always_inline)) Rhs rhs(const Model *m, double t, double x,
+                                                     double y, double vx, double vy,
+                                                     double impact_v) {
     const double *p = m->p;
     Rhs o;
     double r = sqrt(x * x + y * y), nx, ny;

@@ -112,20 +112,19 @@ static inline void angular_velocity(const Model *m, double t, double *wx, double
     int64_t cols = m->n_coef, n = (cols - 1) / 2;
     double w = 2.0 * M_PI / m->p[P_PERIOD];
     double c1 = cos(w * t), s1 = sin(w * t);
-    double angle[3], rate[3];
-    for (int row = 0; row < 3; row++) {
-        const double *c = coef + row * cols;
-        double ck = 1.0, sk = 0.0, a_sum = c[0], r_sum = 0.0;
-        for (int64_t k = 1; k <= n; k++) {
-            double ck_new = ck * c1 - sk * s1;
-            sk = sk * c1 + ck * s1;
-            ck = ck_new;
-            double a = c[k], b = c[n + k];
-            a_sum += a * ck + b * sk;
-            r_sum += (double)k * w * (b * ck - a * sk);
+    /* The harmonics cos k wt, sin k wt are the same for the three rows: one recurrence. */
+    double angle[3] = {coef[0], coef[cols], coef[2 * cols]}, rate[3] = {0.0, 0.0, 0.0};
+    double ck = 1.0, sk = 0.0;
+    for (int64_t k = 1; k <= n; k++) {
+        double ck_new = ck * c1 - sk * s1;
+        sk = sk * c1 + ck * s1;
+        ck = ck_new;
+        double kw = (double)k * w;
+        for (int row = 0; row < 3; row++) {
+            double a = coef[row * cols + k], b = coef[row * cols + n + k];
+            angle[row] += a * ck + b * sk;
+            rate[row] += kw * (b * ck - a * sk);
         }
-        angle[row] = a_sum;
-        rate[row] = r_sum;
     }
     double fe = angle[0], aa = angle[1];
     double fe_rate = rate[0], aa_rate = rate[1], ie_rate = rate[2];
@@ -163,7 +162,11 @@ static inline double friction_coefficient(double v, int law, double mu_s, double
 
 /* Penetration, normal, stiffness, blend force, contact polar angle and rim flag of the
  * head at eccentricity e (hipstudy.physics.spatial.cup_contact). */
-static inline Contact cup_contact(const double *p, double ex, double ey, double ez) {
+/* always_inline (here and on rhs): gcc then drops the outputs a stage does not use; as
+ * out-of-line calls returning structs through memory they cost ~5 % per step. */
+#define INLINE static inline __attribute__((always_inline))
+
+INLINE Contact cup_contact(const double *p, double ex, double ey, double ez) {
     const double px = p[P_POLE_X], py = p[P_POLE_Y], pz = p[P_POLE_Z];
     Contact o;
     double r = sqrt(ex * ex + ey * ey + ez * ez), nx, ny, nz;
@@ -249,8 +252,8 @@ static inline Contact cup_contact(const double *p, double ex, double ey, double 
     return o;
 }
 
-static inline Rhs rhs(const Model *m, double t, double ex, double ey, double ez, double vx,
-                      double vy, double vz, double impact_v) {
+INLINE Rhs rhs(const Model *m, double t, double ex, double ey, double ez, double vx, double vy,
+               double vz, double impact_v) {
     const double *p = m->p;
     const double px = p[P_POLE_X], py = p[P_POLE_Y], pz = p[P_POLE_Z];
     Rhs o;

@@ -36,6 +36,7 @@ lint: $(BIN)/.installed
 
 bench: $(BIN)/.installed
 	$(BIN)/python benchmarks/kernel.py
+	$(BIN)/python benchmarks/spatial_kernel.py
 	$(BIN)/python benchmarks/analysis.py
 	$(BIN)/python benchmarks/analysis_stages.py
 	$(BIN)/python benchmarks/campaign.py

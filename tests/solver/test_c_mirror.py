@@ -31,9 +31,10 @@ SPATIAL_CASES = {
 """Spatial cases (``model=spatial`` plus these keys) and durations [s]. ``default``: the
 first 0.2 s of the default spatial case (α 45°, β 15°, three rotations; ~48 000 step
 attempts in the cap, the blend band not reached). ``rim``: one whole gait cycle at α 65°
-with 1 mm microseparation (~80 000 attempts, 14 contact onsets): the separation spring's
-ramps and plateau in the swing phase, the head on the rim fillet for ~35 % of the
-samples, and the relocation at heel strike; every branch of the right-hand side runs."""
+with 1 mm microseparation (~80 000 attempts, 14 contact onsets): the separation spring
+on from 0.62 to 0.97 s (its ramps and plateau), the loaded head in the stiffness blend
+band for 60 % of the samples and on the rim fillet for 35 %: the cap, blend and rim
+branches of the contact law and the spring all run."""
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc is not installed")
 
@@ -61,13 +62,20 @@ def test_c_mirror_takes_the_same_steps_and_samples(tmp_path: Path) -> None:
     np.testing.assert_array_equal(c_run.state, numba_run.state)
 
 
-@pytest.mark.parametrize("name", sorted(SPATIAL_CASES))
-def test_spatial_c_mirror_takes_the_same_steps_and_samples(tmp_path: Path, name: str) -> None:
+@pytest.fixture(scope="module")
+def spatial_mirror(tmp_path_factory: pytest.TempPathFactory):
+    """The spatial benchmark module and its C mirror, compiled once for both cases."""
     bench = _benchmark_module("spatial_kernel")
+    return bench, bench.build_spatial_c(tmp_path_factory.mktemp("spatial-c"))
+
+
+@pytest.mark.parametrize("name", sorted(SPATIAL_CASES))
+def test_spatial_c_mirror_takes_the_same_steps_and_samples(spatial_mirror, name: str) -> None:
+    bench, lib = spatial_mirror
     keys, duration = SPATIAL_CASES[name]
     case = build_spatial_case(compose(["model=spatial", *keys])).replace(duration_s=duration)
     numba_run = bench.run_spatial_numba(case, case.n_samples)
-    _, c_run = bench.run_spatial_c(bench.build_spatial_c(tmp_path), case, case.n_samples)
+    _, c_run = bench.run_spatial_c(lib, case, case.n_samples)
     # The whole counter vector: accepted, rejected, RHS evaluations, onsets, samples written.
     np.testing.assert_array_equal(c_run.counters, numba_run.counters)
     if name == "rim":  # the case does what it is here for

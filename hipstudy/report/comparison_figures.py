@@ -34,6 +34,7 @@ from hipstudy.report.style import (
     log_scale,
     new_figure,
     styled,
+    symlog_scale,
 )
 
 RESULTS = (
@@ -389,9 +390,13 @@ def bifurcation_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
                                 label=label if label not in seen else None)
                 seen.add(label)
     bottom.axhline(0.0, color="0.4", ls="--", lw=0.8)
+    linthresh = _lyapunov_linthresh(studies)
+    if linthresh is not None:
+        symlog_scale(bottom.yaxis, linthresh)
     top.set_ylabel("section x(nT) [µm]")
     top.set_title(f"Stroboscopic section and largest Lyapunov exponent vs {axis_name(axis)}")
-    bottom.set_ylabel("λ₁ [1/s] (95 % interval)")
+    bottom.set_ylabel("λ₁ [1/s] (95 % interval)" if linthresh is None else
+                      f"λ₁ [1/s] (95 % interval; log beyond ±{linthresh:g})")
     bottom.set_xlabel(axis_label(axis))
     values = np.concatenate([s.table[axis].to_numpy(float) for s in studies])
     if values.min() > 0 and values.max() > LOG_AXIS_SPAN * values.min():
@@ -399,6 +404,34 @@ def bifurcation_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     if seen:
         bottom.legend(title="response class")
     return fig
+
+
+LYAPUNOV_SYMLOG_SPAN = 100.0
+"""A bifurcation diagram's λ₁ panel goes on a symmetric log axis when its largest
+|λ₁| + interval is more than this many times the median case's: one case's wide interval
+(±12 000 1/s for a 1 mm microseparation over 3 cycles) would squash every other case to a
+line at 0."""
+
+
+def _lyapunov_linthresh(studies: Sequence[StudyTable]) -> float | None:
+    """The symlog linear range for the λ₁ panel (the power of ten at or below the median
+    case's |λ₁| + interval), or None when a linear axis shows every case."""
+    extents = []
+    for study in studies:
+        if "lyapunov_exponent_per_s" not in study.table:
+            continue
+        lam = study.table["lyapunov_exponent_per_s"].to_numpy(float)
+        ci = study.table.get("lyapunov_ci_per_s", pd.Series(np.nan, index=study.table.index))
+        ci = np.nan_to_num(ci.to_numpy(float), nan=0.0)
+        extents.extend((np.abs(lam) + ci)[np.isfinite(lam)])
+    extents = np.asarray(extents)
+    extents = extents[extents > 0]
+    if not extents.size:
+        return None
+    typical = float(np.median(extents))
+    if extents.max() <= LYAPUNOV_SYMLOG_SPAN * typical:
+        return None
+    return float(10.0 ** np.floor(np.log10(typical)))
 
 
 def comparison_figure(studies: Sequence[StudyTable], comparison: Comparison) -> Figure:

@@ -77,7 +77,7 @@ RC_PARAMS = {
 
 
 SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
-MATHTEXT_POWER = re.compile(r"^\$\\mathdefault\{(?:(?P<mantissa>[0-9.]+)\\times)?"
+MATHTEXT_POWER = re.compile(r"^\$\\mathdefault\{(?P<sign>-?)(?:(?P<mantissa>[0-9.]+)\\times)?"
                             r"(?P<base>[0-9.]+)\^\{(?P<exponent>[-0-9]+)\}\}\$$")
 
 
@@ -92,7 +92,8 @@ class PlainLogFormatter(LogFormatterSciNotation):
         if not match:
             return re.sub(r"[${}]|\\mathdefault", "", label)
         power = match["base"] + match["exponent"].translate(SUPERSCRIPTS)
-        return f"{match['mantissa']}×{power}" if match["mantissa"] else power
+        sign = "−" if match["sign"] else ""
+        return f"{sign}{match['mantissa']}×{power}" if match["mantissa"] else sign + power
 
 
 def log_scale(axis: Axis) -> None:
@@ -101,6 +102,13 @@ def log_scale(axis: Axis) -> None:
     axis.set_major_formatter(PlainLogFormatter())
     axis.set_minor_formatter(PlainLogFormatter(labelOnlyBase=False,
                                                minor_thresholds=(2, 0.5)))
+
+
+def symlog_scale(axis: Axis, linthresh: float) -> None:
+    """Put ``axis`` on a symmetric log scale, linear within ±``linthresh``, with plain-text
+    labels ("−10³", "0", "10²")."""
+    getattr(axis.axes, f"set_{axis.axis_name}scale")("symlog", linthresh=linthresh)
+    axis.set_major_formatter(PlainLogFormatter())
 
 
 @contextmanager

@@ -12,6 +12,7 @@ from hipstudy.report.comparison_figures import (
     SHORT_CLASS_NAMES,
     StudyTable,
     axis_label,
+    bifurcation_figure,
     class_map_figure,
 )
 
@@ -83,3 +84,36 @@ def test_log_axis_labels_are_plain_text(low, high):
         assert {"10⁻²", "10⁰", "10²"} <= set(shown)
     else:  # within one decade the minor ticks carry the labels
         assert "2×10⁰" in shown and "6×10⁰" in shown
+
+
+def _lyapunov_study(intervals):
+    """A bifurcation study: λ₁ -20 ... -2240 1/s, one interval per case."""
+    lam = [-20.0, -25.0, -30.0, -900.0, -2240.0]
+    rows = [{"inclination_deg": 30.0 + 5 * i, "response_class": "unresolved",
+             "lyapunov_exponent_per_s": value, "lyapunov_ci_per_s": ci,
+             "section_x_um": [0.1, 0.2]}
+            for i, (value, ci) in enumerate(zip(lam, intervals, strict=True))]
+    return StudyTable("cup", pd.DataFrame(rows), ("inclination_deg",), ("inclination_deg",))
+
+
+def test_one_wide_lyapunov_interval_puts_the_panel_on_a_symlog_axis():
+    # cup_orientation's 1 mm microseparation cases carry ±12 000 1/s intervals: on a
+    # linear axis the other cases (|λ₁| + interval ≈ 20-50 1/s) sat on the zero line.
+    # Median extent here 70 1/s, largest 12 900: > 100x, so symlog, linear within ±10.
+    fig = bifurcation_figure([_lyapunov_study([10.0, 30.0, 40.0, 12000.0, 50.0])],
+                             "inclination_deg")
+    FigureCanvasAgg(fig).draw()
+    bottom = fig.axes[1]
+    assert bottom.get_yscale() == "symlog"
+    assert bottom.yaxis.get_transform().linthresh == 10.0
+    assert bottom.get_ylabel() == "λ₁ [1/s] (95 % interval; log beyond ±10)"
+    labels = [t.get_text() for t in bottom.get_yticklabels()]
+    assert "−10³" in labels and "0" in labels
+    assert not [text for text in labels if "$" in text or "^" in text]
+
+
+def test_comparable_lyapunov_intervals_keep_a_linear_axis():
+    # Largest extent 2290 vs median 70 1/s: < 100x, a linear axis shows every case.
+    fig = bifurcation_figure([_lyapunov_study([10.0, 30.0, 40.0, 100.0, 50.0])],
+                             "inclination_deg")
+    assert fig.axes[1].get_yscale() == "linear"

@@ -8,6 +8,7 @@ analysis adds its variables in :mod:`hipstudy.analysis.case`, and
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TypeVar
 
 import numpy as np
 import xarray as xr
@@ -16,8 +17,7 @@ from omegaconf import DictConfig
 from hipstudy import __version__
 from hipstudy.config.case import Case
 from hipstudy.config.spatial_case import SpatialCase
-from hipstudy.solver import kernel as k
-from hipstudy.solver.integrate import Integration, LyapunovSettings, TangentRun
+from hipstudy.solver.integrate import FloquetRun, Integration, LyapunovSettings, TangentRun
 from hipstudy.solver.spatial_integrate import SpatialIntegration
 from hipstudy.variables import KERNEL_CHANNELS, SPATIAL_CHANNELS, attrs, outputs_of
 
@@ -32,16 +32,20 @@ def lyapunov_settings(cfg: DictConfig) -> LyapunovSettings:
         rtol=None if an.lyapunov_rtol is None else float(an.lyapunov_rtol))
 
 
-def padded(run: Integration, settings: LyapunovSettings) -> Integration:
-    """``run`` with its exponent and monodromy arrays at the sizes the config fixes.
+AnyRun = TypeVar("AnyRun", bound=FloquetRun)
+
+
+def padded(run: AnyRun, settings: LyapunovSettings) -> AnyRun:
+    """``run`` (either model) with its exponent and monodromy arrays at the sizes the
+    config fixes.
 
     The store needs the same per-case dims in every case: a run without the tangent
     equations, or with fewer simulated cycles than ``floquet_cycles``, is NaN-padded.
     """
     exponents = np.full(settings.exponents, np.nan)
     exponents[:run.lyapunov_exponents_per_s.size] = run.lyapunov_exponents_per_s
-    n = run.monodromy.shape[0]
-    monodromy = np.full((settings.floquet_cycles, k.N_TANGENT, k.N_TANGENT), np.nan)
+    n, width, _ = run.monodromy.shape
+    monodromy = np.full((settings.floquet_cycles, width, width), np.nan)
     onsets = np.zeros(settings.floquet_cycles, dtype=int)
     if n:
         monodromy[-n:] = run.monodromy
@@ -103,13 +107,21 @@ def _tangent_variables(run: Integration) -> dict[str, tuple]:
     for column, name in enumerate(SECTION_COLUMNS):
         data[name] = ("cycle", run.section[:, column], attrs(name))
     data.update(_lyapunov_variables(run, run.lyapunov_exponents_per_s.size))
-    periods = np.arange(1, run.monodromy.shape[0] + 1)
-    data["floquet_multiplier"] = ((), run.floquet_multiplier(1), attrs("floquet_multiplier"))
-    data["floquet_exponent"] = ((), run.floquet_exponent_per_s(1), attrs("floquet_exponent"))
-    data["floquet_multiplier_of_period"] = (
-        "period", np.array([run.floquet_multiplier(int(p)) for p in periods]),
-        attrs("floquet_multiplier_of_period"))
+    data.update(_floquet_variables(run))
     return data
+
+
+def _floquet_variables(run: FloquetRun) -> dict[str, tuple]:
+    """|μ_max| and ln|μ_max|/T of the last cycle, and |μ_max| of the last p = 1 ...
+    (kept cycles) cycles, of either model's (padded) run; NaN where not computed."""
+    periods = np.arange(1, run.monodromy.shape[0] + 1)
+    return {
+        "floquet_multiplier": ((), run.floquet_multiplier(1), attrs("floquet_multiplier")),
+        "floquet_exponent": ((), run.floquet_exponent_per_s(1), attrs("floquet_exponent")),
+        "floquet_multiplier_of_period": (
+            "period", np.array([run.floquet_multiplier(int(p)) for p in periods]),
+            attrs("floquet_multiplier_of_period")),
+    }
 
 
 def trajectory_dataset(case: Case, run: Integration) -> xr.Dataset:
@@ -140,11 +152,6 @@ def trajectory_dataset(case: Case, run: Integration) -> xr.Dataset:
 SPATIAL_SECTION_COLUMNS = ("section_x", "section_y", "section_z", "section_vx", "section_vy",
                            "section_vz")
 """The spatial section variables, in the column order of :attr:`SpatialIntegration.section`."""
-NOT_IN_SPATIAL_KERNEL = ("floquet_multiplier", "floquet_exponent",
-                         "floquet_multiplier_of_period")
-"""Tangent-linear results the spatial driver does not compute (it keeps no monodromy
-matrices): NaN in a spatial case (same dims as a planar case's, so reports and queries
-read both)."""
 
 
 def spatial_trajectory_dataset(case: SpatialCase, run: SpatialIntegration,
@@ -154,10 +161,13 @@ def spatial_trajectory_dataset(case: SpatialCase, run: SpatialIntegration,
     ``x, y, vx, ...`` are the pelvis-frame components (x anterior, y superior), ``z, vz,
     az`` the lateral ones; ``contact_polar_angle`` is in degrees from the cup pole;
     ``rim_contact`` is in contact on the rim fillet. ``lyapunov_exponent``,
-    ``lyapunov_ci_halfwidth`` and ``lyapunov_spectrum`` are the run's (NaN if not
-    computed); the Floquet variables (:data:`NOT_IN_SPATIAL_KERNEL`) are NaN, all on dims of
-    the sizes ``settings`` fixes.
+    ``lyapunov_ci_halfwidth``, ``lyapunov_spectrum`` and the Floquet variables
+    (``floquet_multiplier``, ``floquet_exponent``, ``floquet_multiplier_of_period``, from
+    the 7 x 7 monodromy of (e, ė, δ̇⁻)) are the run's, as in the planar Dataset (NaN if
+    not computed), all on dims of the sizes ``settings`` fixes (same dims as a planar
+    case's, so reports and queries read both).
     """
+    run = padded(run, settings)
     coords = {"time": ("time", run.times_s, {"units": "s", "long_name": "time"})}
     data = {}
     for name, channel in SPATIAL_CHANNELS.items():
@@ -174,12 +184,7 @@ def spatial_trajectory_dataset(case: SpatialCase, run: SpatialIntegration,
     for column, name in enumerate(SPATIAL_SECTION_COLUMNS):
         data[name] = ("cycle", run.section[:, column], attrs(name))
     data.update(_lyapunov_variables(run, settings.exponents))
-    nan_dims = {"floquet_multiplier_of_period": ("period", settings.floquet_cycles)}
-    for name in NOT_IN_SPATIAL_KERNEL:
-        dim, size = nan_dims.get(name, ((), 0))
-        data[name] = (dim, np.full(size, np.nan) if dim else np.nan,
-                      attrs(name, computed="no: the spatial driver keeps no monodromy "
-                                           "matrices"))
+    data.update(_floquet_variables(run))
     coords.update(_section_coords(run.section.shape[0], settings.floquet_cycles,
                                   settings.exponents))
     order = [v.name for v in outputs_of("spatial") if v.name in data]

@@ -139,25 +139,22 @@ class TangentRun(Run):
 
 
 @dataclass
-class Integration(TangentRun):
-    """A sampled planar trajectory and how it was obtained: the :class:`TangentRun` fields
-    (``samples`` columns :data:`hipstudy.solver.kernel.CHANNELS`), and
+class FloquetRun(TangentRun):
+    """A :class:`TangentRun` of either model with the tangent maps of its last gait cycles
+    (:class:`Monodromy`) and the Floquet multipliers they give.
 
     Attributes
     ----------
-    section_times_s : ndarray (n_section,)
-        Times t = nT of the stroboscopic section [s], oldest first, NaN-padded at the end.
-    section : ndarray (n_section, 4)
-        The state (x [m], y [m], vx [m/s], vy [m/s]) at those times, NaN-padded.
-    monodromy : ndarray (n_cycles, 5, 5)
-        Tangent map of the extended state (x, y, vx, vy, δ̇⁻) over each of the last gait
-        cycles, oldest first (columns: images of the unit perturbations).
+    monodromy : ndarray (n_cycles, N, N)
+        Tangent map of the extended state (d positions, d velocities, δ̇⁻; N = 2d + 1)
+        over each of the last gait cycles, oldest first (columns: images of the unit
+        perturbations).
     monodromy_onsets : ndarray (n_cycles,) of int
         Contact onsets during each of those cycles.
+    gait_period_s : float
+        The gait period T [s] (NaN without one).
     """
 
-    section_times_s: np.ndarray = field(default_factory=lambda: np.empty(0))
-    section: np.ndarray = field(default_factory=lambda: np.empty((0, 4)))
     monodromy: np.ndarray = field(default_factory=lambda: np.empty((0, 5, 5)))
     monodromy_onsets: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
     gait_period_s: float = np.nan
@@ -168,23 +165,42 @@ class Integration(TangentRun):
         The monodromy matrix is the product of the last ``period_cycles`` per-cycle tangent
         maps. δ̇⁻ is a state of that map only if a contact episode starts in it; without an
         onset δ̇⁻ is a constant of the motion, its column gives the trivial multiplier 1, and
-        the (x, y, vx, vy) block is used. NaN if fewer cycles were kept.
+        the (positions, velocities) block is used. NaN if fewer cycles were kept.
         """
         if period_cycles < 1 or period_cycles > self.monodromy.shape[0]:
             return np.nan
-        product = np.eye(k.N_TANGENT)
+        width = self.monodromy.shape[1]
+        product = np.eye(width)
         for m in self.monodromy[-period_cycles:]:
             product = m @ product
         if not np.all(np.isfinite(product)):
             return np.nan
         if self.monodromy_onsets[-period_cycles:].sum() == 0:
-            product = product[:4, :4]
+            product = product[:width - 1, :width - 1]
         return float(np.max(np.abs(np.linalg.eigvals(product))))
 
     def floquet_exponent_per_s(self, period_cycles: int = 1) -> float:
         """λ₁ = ln|μ_max| / (p T) [1/s] of :meth:`floquet_multiplier`."""
         mu = self.floquet_multiplier(period_cycles)
         return float(np.log(mu) / (period_cycles * self.gait_period_s)) if mu > 0 else np.nan
+
+
+@dataclass
+class Integration(FloquetRun):
+    """A sampled planar trajectory and how it was obtained: the :class:`FloquetRun` fields
+    (``samples`` columns :data:`hipstudy.solver.kernel.CHANNELS`; ``monodromy`` of the
+    extended state (x, y, vx, vy, δ̇⁻)), and
+
+    Attributes
+    ----------
+    section_times_s : ndarray (n_section,)
+        Times t = nT of the stroboscopic section [s], oldest first, NaN-padded at the end.
+    section : ndarray (n_section, 4)
+        The state (x [m], y [m], vx [m/s], vy [m/s]) at those times, NaN-padded.
+    """
+
+    section_times_s: np.ndarray = field(default_factory=lambda: np.empty(0))
+    section: np.ndarray = field(default_factory=lambda: np.empty((0, 4)))
 
 
 def kernel_parameters(case: Case, tableau: Tableau = RKF45) -> np.ndarray:
@@ -456,6 +472,60 @@ def tangent_results(stepper: Stepper | SpatialStepper, lyapunov: LyapunovSetting
     )
 
 
+class Monodromy:
+    """The tangent maps of the last gait cycles of a run of either model (Floquet).
+
+    At the start of each of the last ``cycles`` whole gait cycles a block of unit tangent
+    vectors, one per component of the extended state (d positions, d velocities, δ̇⁻),
+    is set after the Lyapunov vectors and integrated with them on the reference's steps
+    (onset saltation included, not renormalised); at the cycle's end their images are that
+    cycle's tangent map. A driver calls :meth:`start_cycle` and :meth:`end_cycle` around
+    each stretch of its cycle loop.
+
+    Parameters
+    ----------
+    lyapunov : LyapunovSettings or None
+        The run's settings (``floquet_cycles`` maps after ``exponents`` vectors); None:
+        no maps.
+    n_cycles : int
+        Whole gait cycles the run simulates.
+    width : int
+        Components of a tangent vector (the kernel's ``N_TANGENT``).
+    """
+
+    def __init__(self, lyapunov: LyapunovSettings | None, n_cycles: int, width: int):
+        self.cycles = min(lyapunov.floquet_cycles, n_cycles) if lyapunov else 0
+        first = lyapunov.exponents if lyapunov else 0
+        self.block = slice(first, first + (width if self.cycles else 0))
+        self.maps = np.full((self.cycles, width, width), np.nan)
+        self.onsets = np.zeros(self.cycles, dtype=int)
+        self._impacts_before = 0
+
+    @property
+    def n_tangent(self) -> int:
+        """Tangent vectors the stepper needs room for: the Lyapunov ones and this block."""
+        return self.block.stop
+
+    def start_cycle(self, stepper: Stepper | SpatialStepper, cycles_left: int) -> None:
+        """Before the stretch that leaves ``cycles_left`` whole cycles to the last one's end
+        (0: the stretch after it): start the block at the identity if it is a kept cycle."""
+        if 0 < cycles_left <= self.cycles:
+            stepper.tangent[self.block] = np.eye(self.maps.shape[1])
+            stepper.n_active = self.block.stop
+            self._impacts_before = int(stepper.counters[k.C_IMPACTS])
+
+    def end_cycle(self, stepper: Stepper | SpatialStepper, cycles_left: int) -> None:
+        """After that stretch: keep the block's images and the cycle's contact onsets."""
+        if 0 < cycles_left <= self.cycles:
+            slot = self.cycles - cycles_left
+            self.maps[slot] = stepper.tangent[self.block].T
+            self.onsets[slot] = int(stepper.counters[k.C_IMPACTS]) - self._impacts_before
+
+    def fields(self, period_s: float) -> dict[str, object]:
+        """The :class:`FloquetRun` fields, with the gait period ``period_s`` [s]."""
+        return dict(monodromy=self.maps, monodromy_onsets=self.onsets, gait_period_s=period_s)
+
+
 def integrate(case: Case, tableau: Tableau = RKF45,
               lyapunov: LyapunovSettings | None = None,
               section_cycles: int = 0) -> Integration:
@@ -482,31 +552,20 @@ def integrate(case: Case, tableau: Tableau = RKF45,
     """
     n_samples = case.n_samples
     period, cycle_times = _cycle_stops(case)
-    n_exponents = lyapunov.exponents if lyapunov else 0
-    floquet = min(lyapunov.floquet_cycles, cycle_times.size) if lyapunov else 0
-    n_monodromy = k.N_TANGENT if floquet else 0
-    stepper = Stepper(case, n_samples, tableau, n_tangent=n_exponents + n_monodromy)
+    monodromy = Monodromy(lyapunov, cycle_times.size, k.N_TANGENT)
+    stepper = Stepper(case, n_samples, tableau, n_tangent=monodromy.n_tangent)
     transient, edges = start_lyapunov(stepper, case, lyapunov, cycle_times)
     deadline = time.perf_counter() + case.wall_time_limit_s
     section = np.full((section_cycles, 4), np.nan)
     section_times = np.full(section_cycles, np.nan)
-    monodromy = np.full((floquet, k.N_TANGENT, k.N_TANGENT), np.nan)
-    onsets = np.zeros(floquet, dtype=int)
-    block = slice(n_exponents, n_exponents + n_monodromy)
     ok = True
     for n, t_stop in enumerate(np.append(cycle_times, case.duration_s)):
         cycles_left = cycle_times.size - n  # cycles from here to the last whole cycle
-        if 0 < cycles_left <= floquet:
-            stepper.tangent[block] = np.eye(k.N_TANGENT)
-            stepper.n_active = n_exponents + n_monodromy
-            impacts_before = int(stepper.counters[k.C_IMPACTS])
+        monodromy.start_cycle(stepper, cycles_left)
         if not stepper.run_until(float(t_stop), deadline):
             ok = False
             break
-        if 0 < cycles_left <= floquet:
-            slot = floquet - cycles_left
-            monodromy[slot] = stepper.tangent[block].T
-            onsets[slot] = int(stepper.counters[k.C_IMPACTS]) - impacts_before
+        monodromy.end_cycle(stepper, cycles_left)
         slot = n - max(0, cycle_times.size - section_cycles)
         if n < cycle_times.size and slot >= 0:
             section[slot] = stepper.state[[k.S_X, k.S_Y, k.S_VX, k.S_VY]]
@@ -516,7 +575,5 @@ def integrate(case: Case, tableau: Tableau = RKF45,
         **tangent_results(stepper, lyapunov, transient, edges, ok),
         section_times_s=section_times,
         section=section,
-        monodromy=monodromy,
-        monodromy_onsets=onsets,
-        gait_period_s=period,
+        **monodromy.fields(period),
     )

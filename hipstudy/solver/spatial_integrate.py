@@ -1,5 +1,6 @@
 """The Python driver of the spatial kernel: parameters, guards, counters, samples and the
-tangent-linear Lyapunov exponents (with the planar driver's settings and statistics)."""
+tangent-linear Lyapunov exponents and Floquet multipliers (with the planar driver's
+settings, statistics and monodromy bookkeeping)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,9 @@ import numpy as np
 from hipstudy.config.spatial_case import SpatialCase
 from hipstudy.solver import spatial_kernel as sk
 from hipstudy.solver.integrate import (
+    FloquetRun,
     LyapunovSettings,
-    TangentRun,
+    Monodromy,
     init_tangent,
     run_fields,
     run_guarded,
@@ -29,10 +31,11 @@ FAILURE_REASONS = {
 
 
 @dataclass
-class SpatialIntegration(TangentRun):
+class SpatialIntegration(FloquetRun):
     """A sampled spatial trajectory and how it was obtained: the
-    :class:`~hipstudy.solver.integrate.TangentRun` fields (``samples`` columns
-    :data:`hipstudy.solver.spatial_kernel.CHANNELS`; the Lyapunov exponents if asked), and
+    :class:`~hipstudy.solver.integrate.FloquetRun` fields (``samples`` columns
+    :data:`hipstudy.solver.spatial_kernel.CHANNELS`; the Lyapunov exponents and the
+    monodromy of the extended state (e, ė, δ̇⁻), 7 x 7, if asked), and
 
     Attributes
     ----------
@@ -44,6 +47,8 @@ class SpatialIntegration(TangentRun):
 
     section_times_s: np.ndarray = field(default_factory=lambda: np.empty(0))
     section: np.ndarray = field(default_factory=lambda: np.empty((0, 6)))
+    monodromy: np.ndarray = field(
+        default_factory=lambda: np.empty((0, sk.N_TANGENT, sk.N_TANGENT)))
 
     def channel(self, name: str) -> np.ndarray:
         """One output channel by name."""
@@ -174,29 +179,34 @@ def integrate_spatial(case: SpatialCase, tableau: Tableau = RKF45,
         Also integrate the tangent-linear equations: the Lyapunov exponents with their
         confidence interval, with the planar driver's transient, batches and statistics
         (:func:`~hipstudy.solver.integrate.start_lyapunov`,
-        :func:`~hipstudy.solver.integrate.lyapunov_statistics`). ``floquet_cycles`` is
-        not used: the spatial driver keeps no monodromy matrices.
+        :func:`~hipstudy.solver.integrate.lyapunov_statistics`), and the tangent maps of
+        the last ``floquet_cycles`` gait cycles
+        (:class:`~hipstudy.solver.integrate.Monodromy`: 7 unit vectors of (e, ė, δ̇⁻)
+        through each kept cycle, the contact onsets' saltation included) for the Floquet
+        multipliers.
 
     Returns
     -------
     SpatialIntegration
-        Samples, counters, status, the optional section and exponents.
+        Samples, counters, status, the optional section, exponents and tangent maps.
     """
     period = case.gait.period_s
     n_cycles = int(np.floor(case.duration_s / period * (1.0 + 1e-12))) if case.gait.periodic \
         else 0
     cycle_times = period * np.arange(1, n_cycles + 1)
-    stepper = SpatialStepper(case, case.n_samples, tableau,
-                             n_tangent=lyapunov.exponents if lyapunov else 0)
+    monodromy = Monodromy(lyapunov, cycle_times.size, sk.N_TANGENT)
+    stepper = SpatialStepper(case, case.n_samples, tableau, n_tangent=monodromy.n_tangent)
     transient, edges = start_lyapunov(stepper, case, lyapunov, cycle_times)
     deadline = time.perf_counter() + case.wall_time_limit_s
     section = np.full((section_cycles, 6), np.nan)
     section_times = np.full(section_cycles, np.nan)
     ok = True
     for n, t_stop in enumerate(np.append(cycle_times, case.duration_s)):
+        monodromy.start_cycle(stepper, cycle_times.size - n)
         if not stepper.run_until(float(t_stop), deadline):
             ok = False
             break
+        monodromy.end_cycle(stepper, cycle_times.size - n)
         slot = n - max(0, cycle_times.size - section_cycles)
         if n < cycle_times.size and slot >= 0:
             section[slot] = stepper.state[sk.S_E:sk.S_V + 3]
@@ -206,4 +216,5 @@ def integrate_spatial(case: SpatialCase, tableau: Tableau = RKF45,
         **tangent_results(stepper, lyapunov, transient, edges, ok),
         section_times_s=section_times,
         section=section,
+        **monodromy.fields(period),
     )

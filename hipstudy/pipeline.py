@@ -82,8 +82,8 @@ def model_of(cfg: DictConfig) -> str:
 
 def _simulate_spatial(cfg: DictConfig, analyse: bool) -> xr.Dataset:
     """:func:`simulate` of a ``model=spatial`` case: the spatial kernel (with its
-    tangent-linear Lyapunov exponent if ``analysis.lyapunov``, as the planar model), then
-    every planar analysis that applies (SPEC §10; no Floquet multipliers)."""
+    tangent-linear Lyapunov exponent and Floquet multipliers if ``analysis.lyapunov``, as
+    the planar model), then every planar analysis that applies (SPEC §10)."""
     case = build_spatial_case(cfg)
     settings = lyapunov_settings(cfg)
     run = integrate_spatial(case, TABLEAUX[cfg.solver.method],

@@ -22,8 +22,8 @@ Choices
   needs (``cycles_needed``), never a confident label.
 * A spatial case (``model=spatial``, SPEC §10) gets the same analyses on its components:
   squeak peaks of ẍ, ÿ and z̈ merged, its six-component section (e, ė at t = nT), the 0-1
-  test and spectral lines of ẍ, and λ₁ ± its interval from the spatial kernel's
-  tangent-linear equations; it has no Floquet multiplier (the reason says so). Rim contact
+  test and spectral lines of ẍ, and λ₁ ± its interval and the Floquet multiplier |μ_max|
+  of the last cycle from the spatial kernel's tangent-linear equations. Rim contact
   adds the fraction of time on the rim, the longest rim episode, the peak rim force and
   the largest contact polar angle.
 """
@@ -83,8 +83,6 @@ SECTION_STATE = ("section_x", "section_y", "section_vx", "section_vy")
 SPATIAL_SECTION_STATE = ("section_x", "section_y", "section_z", "section_vx", "section_vy",
                          "section_vz")
 """The same for a spatial case: positions first, then velocities."""
-NO_TANGENT_NOTE = " (spatial model: no Floquet multiplier |μ_max|)"
-"""Appended to a spatial case's classification reason."""
 
 
 def _section(ds: xr.Dataset) -> np.ndarray | None:
@@ -181,9 +179,7 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig) -> xr.Dataset:
     out["response_class"] = ((), result.label if result else "unresolved",
                             attrs("response_class"))
     reason = result.reason if result else "too few samples"
-    out["classification_reason"] = ((), reason.rstrip(".") + NO_TANGENT_NOTE + "." if spatial
-                                    else reason,
-                                    attrs("classification_reason"))
+    out["classification_reason"] = ((), reason, attrs("classification_reason"))
     out["k_01"] = ((), result.k_01 if result else np.nan, attrs("k_01"))
     out["section_period"] = ((), float(result.section_period) if result and
                              result.section_period else np.nan, attrs("section_period"))

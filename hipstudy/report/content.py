@@ -37,8 +37,8 @@ SPATIAL_MODEL_SUMMARY = (
     "the ISO 14242-1 load and its three rotations, with optional ISO 14242-4 "
     "microseparation in the swing phase; integrated by the same RKF45 solver.",
     "The squeak, stick/slip and classification analyses are the planar model's, on the "
-    "3-D components, with the largest Lyapunov exponent from the spatial kernel's "
-    "tangent-linear equations (no Floquet multiplier).",
+    "3-D components, with the largest Lyapunov exponent and the Floquet multiplier from the "
+    "spatial kernel's tangent-linear equations.",
 )
 """The spatial model in two sentences (reports of spatial studies)."""
 

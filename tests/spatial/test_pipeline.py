@@ -94,11 +94,17 @@ def test_rim_statistics_agree_with_the_time_series(steep):
     assert float(steep["max_contact_polar_angle"]) >= 80.0
     longest = float(steep["rim_contact_duration"])
     assert 0.0 < longest <= rim.sum() / 50_000.0 + 1e-12
-    # λ₁ from the spatial kernel's tangent-linear equations; no Floquet multiplier.
+    # λ₁ and the Floquet multiplier of the (one) cycle from the spatial kernel's
+    # tangent-linear equations (tests/spatial/test_floquet.py checks their values), written
+    # as in a planar Dataset: ln|μ_max|/T and the p = 1 entry are the same number.
     assert np.isfinite(float(steep["lyapunov_exponent"]))
     assert np.isfinite(float(steep["lyapunov_ci_halfwidth"]))
-    assert np.isnan(float(steep["floquet_multiplier"]))
-    assert "no Floquet multiplier" in str(steep["classification_reason"].values)
+    mu = float(steep["floquet_multiplier"])
+    assert mu > 0.0
+    assert float(steep["floquet_exponent"]) == pytest.approx(
+        np.log(mu) / steep.attrs["gait_period_s"], rel=1e-12)
+    assert steep["floquet_multiplier_of_period"].values.tolist() == [mu]
+    assert "Floquet" not in str(steep["classification_reason"].values)
 
 
 def test_a_study_mixing_the_models_is_refused_before_anything_runs():

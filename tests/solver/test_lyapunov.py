@@ -20,6 +20,7 @@ from hipstudy.solver.integrate import (
     Stepper,
     integrate,
 )
+from tests.solver.cases import finite_difference_map
 
 
 def _case(overrides):
@@ -154,27 +155,14 @@ def test_floquet_multiplier_is_the_section_contraction(oscillating):
 def test_monodromy_matches_finite_differences(oscillating):
     case, run = oscillating
     period = case.gait.period_s
-    start = Stepper(case, 0)
-    assert start.run_until(11 * period, np.inf)
-
-    def one_cycle(offset):
-        stepper = Stepper(case, 0)
-        stepper.state[:] = start.state
-        stepper.counters[:] = start.counters
-        stepper.state[[k.S_X, k.S_Y, k.S_VX, k.S_VY]] += offset
-        stepper.counters[k.C_STARTED] = 0  # the stored acceleration is stale
-        assert stepper.run_until(12 * period, np.inf)
-        return stepper.state[[k.S_X, k.S_Y, k.S_VX, k.S_VY]]
-
-    reference = one_cycle(np.zeros(4))
     # 1 nm and 10 µm/s: the response after a cycle (|μ| ~ 0.5) is ~5e-10 m, three orders
     # above the ~1e-13 m at which a settled section repeats, and ~2e-3 of the static
     # penetration (~0.5 µm at the 300 N swing load), where the Hertz force is linear to
     # ~1e-3. Measured |μ| = 0.5096, 0.5072 and 0.5053 at 1e-9, 1e-10 and 1e-8 m (1.5 %
     # spread: the perturbed runs take their own steps) against 0.5018.
     perturbation = np.array([1e-9, 1e-9, 1e-5, 1e-5])
-    fd = np.column_stack([(one_cycle(np.eye(4)[j] * perturbation[j]) - reference)
-                          / perturbation[j] for j in range(4)])
+    fd = finite_difference_map(lambda: Stepper(case, 0), [k.S_X, k.S_Y, k.S_VX, k.S_VY],
+                               11 * period, 12 * period, perturbation)
     tangent = run.monodromy[-1][:4, :4]
     mu_fd = np.max(np.abs(np.linalg.eigvals(fd)))
     assert mu_fd == pytest.approx(run.floquet_multiplier(1), rel=0.03)

@@ -32,11 +32,14 @@ def tightened(factor: float) -> list[str]:
 
 
 def finite_difference_map(make_stepper: Callable, components: list[int], t_start_s: float,
-                          t_end_s: float, perturbation: np.ndarray) -> np.ndarray:
+                          t_end_s: float, perturbation: np.ndarray,
+                          read: list[int] | None = None) -> np.ndarray:
     """The flow map's Jacobian from ``t_start_s`` to ``t_end_s`` [s] by finite differences:
     one run perturbed by ``perturbation[j]`` in state component ``components[j]`` per
     column, against an unperturbed run from the same state (``make_stepper()``: a fresh
-    stepper of either model without output)."""
+    stepper of either model without output); rows: the state components ``read`` at the
+    end (default: ``components``)."""
+    read = components if read is None else read
     start = make_stepper()
     assert start.run_until(t_start_s, np.inf)
 
@@ -47,7 +50,7 @@ def finite_difference_map(make_stepper: Callable, components: list[int], t_start
         stepper.state[components] += offset
         stepper.counters[C_STARTED] = 0  # the stored acceleration is stale
         assert stepper.run_until(t_end_s, np.inf)
-        return stepper.state[components]
+        return stepper.state[read]
 
     reference = run(np.zeros(len(components)))
     unit = np.eye(len(components))

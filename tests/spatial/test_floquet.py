@@ -3,7 +3,8 @@ driver's :class:`~hipstudy.solver.integrate.Monodromy` on the 7-component extend
 (e, ė, δ̇⁻)), checked by three other methods: (a) the planar kernel's monodromy (analytic
 Jacobian and saltation) on the in-plane case of tests/spatial/test_planar_limit.py, (b) a
 monodromy from finite differences and the contraction of the stroboscopic section on a damped
-periodic 3-D orbit, as tests/solver/test_lyapunov.py does for the planar model, (c) Benettin's
+periodic 3-D orbit, as tests/solver/test_lyapunov.py does for the planar model, and finite
+differences across the 3-D contact onset (its saltation row), (c) Benettin's
 λ₁ on that orbit."""
 
 import numpy as np
@@ -139,6 +140,31 @@ def test_monodromy_matches_finite_differences(periodic):
     scales = tangent_scales(case.clearance_m, 3, 3)
     deviation = np.abs(in_units(fd - tangent, scales)).max()
     assert deviation <= 1e-3 * np.abs(in_units(tangent, scales)).max()
+
+
+def test_onset_saltation_matches_finite_differences():
+    """The first cycle of :data:`PERIODIC`'s case, whose contact onset (the head starts 0.1 µm
+    from the wall, the cup tilted 45°/15°) is in it: the tangent map from t = 0 (out of
+    contact, so only the (e, ė) columns act) to T, rows (e, ė) and the δ̇⁻ the onset set
+    (its saltation row), against finite differences of the same runs."""
+    cfg = hipstudy.compose([o for o in PERIODIC if o.split("=")[0] not in
+                            ("solver.cycles", "analysis.floquet_cycles")] + ["solver.cycles=1"])
+    case = build_spatial_case(cfg)
+    run = integrate_spatial(case, lyapunov=lyapunov_settings(cfg))
+    assert list(run.monodromy_onsets) == [1]
+    positions_velocities = list(range(sk.S_E, sk.S_E + 6))
+    # 0.1 nm and 1 µm/s: 1e-3 of the 0.1 µm approach. Measured deviations (below) 1.6e-4
+    # and 2.3e-4; 1.3e-3 and 2.5e-3 at 1 nm (the onset's timing is nonlinear in the gap),
+    # 3.5e-4 and 2e-4 at 0.01 nm (the perturbed runs' own steps): 2e-3 asked.
+    fd = finite_difference_map(lambda: SpatialStepper(case, 0), positions_velocities, 0.0,
+                               case.gait.period_s, np.array([1e-10] * 3 + [1e-6] * 3),
+                               read=positions_velocities + [sk.S_IMPACT_V])
+    scales = tangent_scales(case.clearance_m, 3, 4)
+    fd = fd * scales[None, :6] / scales[:, None]
+    tangent = in_units(run.monodromy[-1], scales)[:, :6]
+    # Against each block's largest entry: (e, ė) 0.38, the δ̇⁻ row 12.06 (its ∂/∂e_y).
+    assert np.abs(fd[:6] - tangent[:6]).max() <= 2e-3 * np.abs(tangent[:6]).max()
+    assert np.abs(fd[6] - tangent[6]).max() <= 2e-3 * np.abs(tangent[6]).max()
 
 
 def test_floquet_exponent_is_the_lyapunov_exponent(periodic):

@@ -18,9 +18,18 @@ the tangent-linear Lyapunov vector (one vector, the pipeline's settings: renorma
 every 5 ms, tangent rtol 1e-4; no output): ns per step attempt without and with it, and
 their ratio, for the planar kernel (analytic Jacobian) and the spatial one (central
 directional differences, 2 right-hand sides per vector and stage). With the vector the steps
-differ (its error takes part in the step control), so the ratio is per step attempt. Usage::
+differ (its error takes part in the step control), so the ratio is per step attempt.
 
-    python benchmarks/spatial_kernel.py [--duration 0.2] [--repeats 3]
+Last, the cost of the Floquet multipliers in a whole run as ``simulate`` makes it
+(:func:`~hipstudy.solver.integrate.integrate` / :func:`integrate_spatial` with the output
+sampling and the section, the pipeline's ``analysis`` settings, ``--cycles`` gait cycles):
+no tangent, λ₁ only (``floquet_cycles=0``), λ₁ and the monodromy of the last cycle (the
+default ``floquet_cycles=1``: 5 or 7 more vectors through that cycle), for the planar and
+the spatial default case; wall time, its ratio to the plain run and to the λ₁-only run,
+best of ``--floquet-repeats`` after a short warm-up. Usage::
+
+    python benchmarks/spatial_kernel.py [--duration 0.2] [--repeats 3] [--cycles 3]
+        [--floquet-repeats 1]
 """
 
 from __future__ import annotations
@@ -28,6 +37,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -37,12 +47,18 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from hipstudy.config import build_case, compose  # noqa: E402
-from hipstudy.config.spatial_case import spatial_case  # noqa: E402
+from hipstudy.config.spatial_case import build_spatial_case, spatial_case  # noqa: E402
 from hipstudy.physics.spatial import iso14242_1_rotations  # noqa: E402
 from hipstudy.solver import kernel as k  # noqa: E402
 from hipstudy.solver import spatial_kernel as sk  # noqa: E402
-from hipstudy.solver.integrate import LyapunovSettings, Stepper, start_lyapunov  # noqa: E402
-from hipstudy.solver.spatial_integrate import SpatialStepper  # noqa: E402
+from hipstudy.solver.dataset import lyapunov_settings  # noqa: E402
+from hipstudy.solver.integrate import (  # noqa: E402
+    LyapunovSettings,
+    Stepper,
+    integrate,
+    start_lyapunov,
+)
+from hipstudy.solver.spatial_integrate import SpatialStepper, integrate_spatial  # noqa: E402
 
 
 def timed(make, duration_s, repeats):
@@ -60,6 +76,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=0.2, help="simulated time [s]")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--cycles", type=int, default=3,
+                        help="gait cycles of the Floquet-cost runs")
+    parser.add_argument("--floquet-repeats", type=int, default=1)
     args = parser.parse_args()
     duration = args.duration
     planar_case = build_case(compose([f"solver.duration_s={duration}"]))
@@ -101,6 +120,7 @@ def main() -> None:
                   f"{int(c[module.C_REJECTED]):9d} {int(c[module.C_RHS]):10d} {wall:8.3f} "
                   f"{per_step:8.0f} {per_rhs:7.0f} {ratio:>9s} {per_dof:>7s}")
     tangent_cost(cases, duration, args.repeats)
+    floquet_cost(args.cycles, args.floquet_repeats)
 
 
 TANGENT = LyapunovSettings(interval_s=0.005, floquet_cycles=0, rtol=1e-4)
@@ -131,6 +151,39 @@ def tangent_cost(cases: dict, duration: float, repeats: int) -> None:
             print(f"{name:26s} {vectors:7d} {int(c[module.C_ACCEPTED]):9d} "
                   f"{int(c[module.C_REJECTED]):9d} {wall:8.3f} {per_step:8.0f} "
                   f"{per_step / plain:8.2f}")
+
+
+def floquet_cost(cycles: int, repeats: int) -> None:
+    """Wall time of a whole run without tangent, with λ₁ only and with λ₁ + Floquet."""
+    print(f"\nFloquet cost of a whole run ({cycles} gait cycles, 50 kHz output, section, "
+          f"the pipeline's analysis settings), best of {repeats}")
+    print(f"{'case':18s} {'tangent':>14s} {'accepted':>9s} {'rejected':>9s} {'wall s':>8s} "
+          f"{'x plain':>8s} {'x λ1 only':>9s} {'|mu_max|':>9s} {'λ1 [1/s]':>16s}")
+    models = {"planar default": ([], build_case, integrate),
+              "spatial default": (["model=spatial"], build_spatial_case, integrate_spatial)}
+    for name, (model, build, run_case) in models.items():
+        cfg = compose(model + [f"solver.cycles={cycles}"])
+        case = build(cfg)
+        settings = lyapunov_settings(cfg)
+        variants = {"none": None, "λ1 only": replace(settings, floquet_cycles=0),
+                    "λ1 + Floquet": settings}
+        warm = build(compose(model + ["solver.duration_s=0.01"]))
+        walls = {}
+        for label, lyapunov in variants.items():
+            run_case(warm, lyapunov=lyapunov)  # compilation and caches
+            best, run = float("inf"), None
+            for _ in range(repeats):
+                start = time.perf_counter()
+                run = run_case(case, lyapunov=lyapunov, section_cycles=cycles)
+                best = min(best, time.perf_counter() - start)
+            assert run.status == "ok", run.error
+            walls[label] = best
+            lam = (f"{run.lyapunov_exponent_per_s:.3g} ± {run.lyapunov_ci_halfwidth_per_s:.2g}"
+                   if lyapunov else "")
+            only = f"{best / walls['λ1 only']:9.2f}" if "λ1 only" in walls else ""
+            print(f"{name:18s} {label:>14s} {run.accepted_steps:9d} {run.rejected_steps:9d} "
+                  f"{best:8.2f} {best / walls['none']:8.2f} {only:>9s} "
+                  f"{run.floquet_multiplier(1):9.3g} {lam:>16s}")
 
 
 if __name__ == "__main__":

@@ -46,6 +46,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks import store as store_bench  # noqa: E402  (its readers' timings)
 from hipstudy.study import plan_study, run_study  # noqa: E402
 from hipstudy.study.definition import StudyDefinition  # noqa: E402
 
@@ -177,9 +178,11 @@ def scale(n_cases: int, duration_s: float, analyse: bool, folder: Path) -> dict:
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     store = folder / "scale.zarr"
     start = time.perf_counter()
+    grid = _scale_grid(n_cases)
+    n_grid = math.prod(len(axis.split(",")) for axis in grid)
     plan = plan_study(StudyDefinition("scale"),
-                      [*_scale_grid(n_cases), f"solver.duration_s={duration_s}",
-                       f"study.store={store}"], multirun=True, analyse=analyse)
+                      [*grid, f"solver.duration_s={duration_s}", f"study.store={store}",
+                       f"study.max_cases={n_grid}"], multirun=True, analyse=analyse)
     planned = time.perf_counter() - start
     summary = run_study(plan, fresh=True, progress=False, echo=lambda _: None)
     wall = time.perf_counter() - start
@@ -194,7 +197,8 @@ def scale(n_cases: int, duration_s: float, analyse: bool, folder: Path) -> dict:
             "case_s_mean": float(np.nanmean(case)), "write_s_mean": float(np.nanmean(write)),
             "driver_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
             "driver_rss_after_imports_mb": rss_before,
-            "store_mb": _store_size_mb(store), "store_files": sum(1 for _ in store.rglob("*"))}
+            "store_mb": _store_size_mb(store), "store_files": sum(1 for _ in store.rglob("*")),
+            "readers": store_bench.measure(store, {"cases": len(plan.cases)})}
 
 
 def _print_scale(r: dict) -> None:
@@ -207,6 +211,11 @@ def _print_scale(r: dict) -> None:
     print(f"  driver peak RSS {r['driver_peak_rss_mb']:.0f} MB "
           f"({r['driver_rss_after_imports_mb']:.0f} MB after imports)")
     print(f"  store {r['store_mb']:.1f} MB in {r['store_files']} files")
+    q = r["readers"]
+    print(f"  readers (benchmarks/store.py's): open_study {q['open_study_s']:.2f} s, "
+          f"cases_frame {q['cases_frame_s']:.2f} s, `hipstudy query --where ... --format csv`"
+          f" {q['query_cli_s']:.2f} s, `hipstudy status` {q['status_cli_s']:.2f} s; "
+          f"{q['files_per_case']:.3f} files and {q['kb_per_case']:.1f} kB per case")
 
 
 def main(argv: list[str] | None = None) -> int:

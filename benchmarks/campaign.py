@@ -39,13 +39,16 @@ import sys
 import tempfile
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager, suppress
+from contextlib import contextmanager, nullcontext, suppress
 from pathlib import Path
 
 import numpy as np
+from distributed.diagnostics.plugin import WorkerPlugin
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import hipstudy.study.cluster as cluster_module  # noqa: E402
+import hipstudy.study.runner as runner  # noqa: E402
 from hipstudy.study import plan_study, run_study  # noqa: E402
 from hipstudy.study.definition import StudyDefinition  # noqa: E402
 
@@ -130,18 +133,164 @@ def task_overhead_s(address: str, n_tasks: int = NOOP_TASKS) -> float:
         return (time.perf_counter() - start) / n_tasks
 
 
+def _process_cpu_s() -> float:
+    """User + system CPU time of the calling process [s] (run on a worker or scheduler)."""
+    times = os.times()
+    return times.user + times.system
+
+
+def _host_busy_s() -> float:
+    """Non-idle CPU time of the whole host since boot [s], summed over cores (/proc/stat)."""
+    fields = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = fields[3] + fields[4]  # idle + iowait
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+class TaskClock(WorkerPlugin):
+    """On each worker: when each task arrived, started and stopped executing, on the
+    worker's own clock (epoch s, the driver's on one host). dask's task stream shifts those
+    times by a clock offset estimated from heartbeats, which a loaded host makes wrong by
+    tenths of a second (consecutive tasks of one single-threaded worker overlapped)."""
+
+    name = "campaign-task-clock"
+
+    def __init__(self) -> None:
+        self.events: dict = {}
+
+    def setup(self, worker: object) -> None:
+        """Start with an empty record."""
+        self.events = {}
+
+    def transition(self, key: object, start: str, finish: str, **kwargs: object) -> None:
+        """Stamp a task's arrival, its start and its end of execution."""
+        now = time.time()
+        record = self.events.setdefault(str(key), {"arrived": now})
+        if finish == "executing":
+            record["start"] = now
+        elif start == "executing":
+            record["stop"] = now
+
+
+def _task_clock(dask_worker: object) -> dict:
+    return dask_worker.plugins[TaskClock.name].events
+
+
+@contextmanager
+def recorded_run(sink: dict) -> Iterator[None]:
+    """Record, for the next :func:`run_study` in this process, each task's times on its
+    worker (:class:`TaskClock`) and each process's CPU time over the timed window, into
+    ``sink``.
+
+    The runner's client is wrapped (``runner.dask_client``): the window opens when the
+    runner has registered its WarmUp plugin (it starts its clock right after) and closes
+    when the run loop returns. ``sink`` gets ``submitted`` / ``done`` (epoch s), ``tasks``
+    (worker address -> key -> times), ``cpu`` (worker address -> CPU s),
+    ``scheduler_cpu_s``, ``driver_cpu_s`` (this process: with the embedded cluster its
+    scheduler too), ``scheduler_in_driver``, ``host_busy_s`` (all processes, all cores).
+    """
+    original = runner.dask_client
+
+    @contextmanager
+    def client_with_clock(cluster: dict, n_tasks: int | None = None) -> Iterator:
+        with original(cluster, n_tasks) as client:
+            register = client.register_plugin
+            start: dict = {}
+
+            def register_then_mark(plugin: object, *args: object, **kwargs: object) -> object:
+                register(TaskClock())
+                out = register(plugin, *args, **kwargs)
+                start.update(workers=client.run(_process_cpu_s),
+                             scheduler=client.run_on_scheduler(_process_cpu_s),
+                             driver=_process_cpu_s(), host=_host_busy_s())
+                sink["submitted"] = time.time()
+                return out
+
+            client.register_plugin = register_then_mark
+            yield client
+            sink["done"] = time.time()
+            sink["host_busy_s"] = _host_busy_s() - start["host"]
+            sink["driver_cpu_s"] = _process_cpu_s() - start["driver"]
+            workers = client.run(_process_cpu_s)
+            sink["scheduler_cpu_s"] = (client.run_on_scheduler(_process_cpu_s)
+                                       - start["scheduler"])
+            sink["scheduler_in_driver"] = client.run_on_scheduler(os.getpid) == os.getpid()
+            sink["cpu"] = {w: workers[w] - start["workers"].get(w, 0.0) for w in workers}
+            sink["tasks"] = client.run(_task_clock)
+
+    runner.dask_client = client_with_clock
+    try:
+        yield
+    finally:
+        runner.dask_client = original
+
+
+def stream_figures(sink: dict, results: list[dict]) -> dict:
+    """Per worker, from a :func:`recorded_run` record: when its first task started after
+    the submission, the gaps between its tasks, its tasks' time beyond the cases' own
+    (case + write timers), its idle tail before the run ended, its CPU over its busy time
+    (below 1: the process waited for a core), all [s]; and the CPU accounting of the run.
+    """
+    own = {r["case_id"]: r["case_time"] + r["write_time"] for r in results}
+    by_worker: dict = {}
+    for address, events in sink["tasks"].items():
+        for key, times in events.items():
+            if not key.startswith("hipstudy-") or "stop" not in times:
+                continue
+            cases = [c for c in own if key.startswith(f"hipstudy-{c}-")]
+            by_worker.setdefault(address, []).append(
+                (times["start"], times["stop"], sum(own[c] for c in cases), times["arrived"]))
+    workers = {}
+    for address, tasks in sorted(by_worker.items()):
+        tasks.sort()
+        starts, stops, owns, arrivals = (np.array(v) for v in zip(*tasks, strict=True))
+        busy = float((stops - starts).sum())
+        workers[address] = {
+            "tasks": len(tasks),
+            "first_task_delay_s": float(starts[0] - sink["submitted"]),
+            "first_arrival_s": float(arrivals[0] - sink["submitted"]),
+            "mean_gap_s": float((starts[1:] - stops[:-1]).mean()) if len(tasks) > 1 else 0.0,
+            "task_minus_case_s": float(((stops - starts) - owns).mean()),
+            "idle_tail_s": float(sink["done"] - stops[-1]),
+            "busy_s": busy,
+            "cpu_s": sink["cpu"].get(address, math.nan),
+            "cpu_per_busy": sink["cpu"].get(address, math.nan) / busy,
+        }
+    window = sink["done"] - sink["submitted"]
+    ours = sum(sink["cpu"].values()) + sink["driver_cpu_s"] + (
+        0.0 if sink["scheduler_in_driver"] else sink["scheduler_cpu_s"])
+    return {"workers": workers, "window_s": window, "driver_cpu_s": sink["driver_cpu_s"],
+            "scheduler_cpu_s": sink["scheduler_cpu_s"],
+            "scheduler_in_driver": sink["scheduler_in_driver"],
+            "host_busy_cores": sink["host_busy_s"] / window,
+            "others_cores": (sink["host_busy_s"] - ours) / window}
+
+
 def _store_size_mb(path: Path) -> float:
     return sum(p.stat().st_size for p in path.rglob("*") if p.is_file()) / 1e6
 
 
+@contextmanager
+def cold_scheduler() -> Iterator[None]:
+    """The external scheduler not prepared (``cluster.prepare_scheduler`` a no-op), as
+    before it existed: the scheduler imports the task code on the first task, in the clock."""
+    original = cluster_module.prepare_scheduler
+    cluster_module.prepare_scheduler = lambda client, address: None
+    try:
+        yield
+    finally:
+        cluster_module.prepare_scheduler = original
+
+
 def measure(n_workers: int, n_cases: int, duration_s: float, analyse: bool,
-            folder: Path, address: str | None = None) -> dict:
+            folder: Path, address: str | None = None, task_stream: bool = False,
+            cold: bool = False) -> dict:
     """Run the grid on ``n_workers`` into a fresh store; timings and per-case means.
 
     ``address``: an external scheduler with exactly ``n_workers`` workers; default the
-    embedded cluster.
+    embedded cluster. ``task_stream``: also the per-worker figures of
+    :func:`stream_figures` (key ``stream``). ``cold``: see :func:`cold_scheduler`.
     """
-    kind = "external" if address else "local"
+    kind = ("cold" if cold else "external") if address else "local"
     store = folder / f"campaign_{kind}_{n_workers}w.zarr"
     cluster = (["cluster=address", f"cluster.address={address}"] if address
                else [f"cluster.n_workers={n_workers}"])
@@ -149,7 +298,10 @@ def measure(n_workers: int, n_cases: int, duration_s: float, analyse: bool,
                       [*_grid(n_cases), f"solver.duration_s={duration_s}", *cluster,
                        f"study.store={store}"],
                       multirun=True, analyse=analyse)
-    summary = run_study(plan, fresh=True, progress=False, echo=lambda _: None)
+    sink: dict = {}
+    with (recorded_run(sink) if task_stream else nullcontext(),
+          cold_scheduler() if cold else nullcontext()):
+        summary = run_study(plan, fresh=True, progress=False, echo=lambda _: None)
     if summary.failed:
         raise RuntimeError(f"{summary.failed} cases failed: {summary.failures}")
     res = summary.results
@@ -169,6 +321,7 @@ def measure(n_workers: int, n_cases: int, duration_s: float, analyse: bool,
         "write_overhead": float(write.sum() / integration.sum()),
         "analysis_overhead": float((case - integration).sum() / integration.sum()),
         "store_mb_per_case": _store_size_mb(store) / n_cases,
+        **({"stream": stream_figures(sink, res)} if task_stream else {}),
     }
 
 
@@ -216,10 +369,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration-s", type=float, default=0.5,
                         help="simulated time per case [s]")
     parser.add_argument("--clusters", default="local,external",
-                        help="comma-separated: local (embedded), external (dask scheduler)")
+                        help="comma-separated: local (embedded), external (dask scheduler), "
+                             "cold (external, its scheduler not prepared: before the fix)")
     parser.add_argument("--scale", type=int, default=0, metavar="N",
                         help="instead: one N-case grid end to end (time, memory, store)")
     parser.add_argument("--no-analysis", action="store_true")
+    parser.add_argument("--task-stream", action="store_true",
+                        help="also per worker, from dask's task stream: first-task delay, "
+                             "gaps, task time beyond the case's own, idle tail, CPU/busy; "
+                             "and the CPU time of driver, scheduler and host")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     analyse = not args.no_analysis
@@ -234,14 +392,16 @@ def main(argv: list[str] | None = None) -> int:
         for kind in clusters:
             pair = []
             for n in (1, 2):
-                if kind == "external":
+                if kind in ("external", "cold"):
                     with external_cluster(n, Path(tmp)) as address:
-                        if n == 1:
-                            overhead = task_overhead_s(address)
                         pair.append(measure(n, args.cases, args.duration_s, analyse,
-                                            Path(tmp), address))
+                                            Path(tmp), address, args.task_stream,
+                                            cold=kind == "cold"))
+                        if n == 1 and overhead is None:
+                            overhead = task_overhead_s(address)
                 else:
-                    pair.append(measure(n, args.cases, args.duration_s, analyse, Path(tmp)))
+                    pair.append(measure(n, args.cases, args.duration_s, analyse, Path(tmp),
+                                        task_stream=args.task_stream))
             efficiency[kind] = pair[0]["compute_s"] / (2 * pair[1]["compute_s"])
             rows += pair
     one = rows[0]
@@ -273,7 +433,35 @@ def main(argv: list[str] | None = None) -> int:
               f"{overhead * 1e3:.2f} ms")
     print(f"store write / integration: {one['write_overhead']:.1%}; analysis / integration: "
           f"{one['analysis_overhead']:.1%} (target <= {OVERHEAD_TARGET:.0%})")
+    if args.task_stream:
+        _print_streams(rows)
     return 0
+
+
+def _print_streams(rows: list[dict]) -> None:
+    print("task stream per worker, worker clocks [s] (arrive / delay: first task reached the "
+          "worker / started, after submission; gap: mean "
+          "between its tasks; extra: task minus case + write, mean; tail: idle before the "
+          "end; cpu/busy < 1: waited for a core)")
+    print(f"{'cluster':>8} {'workers':>7} {'worker':>22} {'tasks':>5} {'arrive':>6} {'delay':>6} "
+          f"{'gap':>6} {'extra':>6} {'tail':>6} {'busy':>6} {'cpu/busy':>8}")
+    for r in rows:
+        for address, w in r["stream"]["workers"].items():
+            print(f"{r['cluster']:>8} {r['workers']:>7} {address:>22} {w['tasks']:>5} "
+                  f"{w['first_arrival_s']:>6.3f} {w['first_task_delay_s']:>6.3f} "
+                  f"{w['mean_gap_s']:>6.3f} "
+                  f"{w['task_minus_case_s']:>6.3f} {w['idle_tail_s']:>6.3f} "
+                  f"{w['busy_s']:>6.2f} {w['cpu_per_busy']:>8.2f}")
+    print("CPU over the timed window [core-s] (driver includes the embedded scheduler; host: "
+          "all processes, cores busy on average; others: not this benchmark's processes)")
+    print(f"{'cluster':>8} {'workers':>7} {'window':>7} {'driver':>7} {'scheduler':>9} "
+          f"{'host cores':>10} {'others':>7}")
+    for r in rows:
+        s = r["stream"]
+        sched = "in drv" if s["scheduler_in_driver"] else f"{s['scheduler_cpu_s']:.2f}"
+        print(f"{r['cluster']:>8} {r['workers']:>7} {s['window_s']:>7.2f} "
+              f"{s['driver_cpu_s']:>7.2f} {sched:>9} {s['host_busy_cores']:>10.2f} "
+              f"{s['others_cores']:>7.2f}")
 
 
 if __name__ == "__main__":

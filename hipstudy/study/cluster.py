@@ -141,6 +141,34 @@ def probe_scheduler(address: str, timeout_s: float = PROBE_TIMEOUT_S) -> None:
                           f"the dashboard's HTTP port); {hint}.")
 
 
+def prepare_scheduler(client: Client, address: str) -> None:
+    """Have the external scheduler at ``address`` import the task code now
+    (:func:`~hipstudy.study.preload.import_task_code`), before the study's clock.
+
+    A scheduler imports the module of every function a task names when it unpickles the
+    first such task: done then, the import (~1.7 s, 0.8 CPU-s on a loaded 2-core machine)
+    held the study's first tasks and cost each fresh scheduler a fixed delay inside the
+    run (the campaign benchmark's 1 -> 2 worker efficiency of 78-85 %). A no-op on a
+    scheduler that already has it (``--preload hipstudy.study.preload``, a second study).
+
+    Raises
+    ------
+    ClusterError
+        The scheduler cannot import hipstudy (another Python environment): it could not
+        unpickle any of the study's tasks either.
+    """
+    from hipstudy.study import preload
+
+    modules = preload.TASK_MODULES
+    try:
+        client.run_on_scheduler(preload.import_task_code, modules)
+    except Exception as exc:  # noqa: BLE001 - whatever the scheduler raised, it cannot run us
+        raise ClusterError(f"cluster.address={address}: the dask scheduler there cannot "
+                           f"import {', '.join(modules)} ({_first_line(exc)}); start "
+                           "it from the Python environment hipstudy is installed in (it "
+                           "unpickles every task).") from None
+
+
 def jobqueue_cluster(cluster: dict) -> object:
     """A dask-jobqueue cluster (``SLURMCluster`` or ``PBSCluster``) from a ``cluster`` config.
 
@@ -258,6 +286,7 @@ def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Cl
                                    "s (cluster.no_workers_timeout_s); giving up, nothing was "
                                    "run; start workers with `dask worker "
                                    f"{address}`.") from None
+            prepare_scheduler(client, address)
             yield client
         finally:
             quiet["keep_quiet"] = client.status != "running"

@@ -11,6 +11,10 @@ optional; with it, a worker is warm before it even joins the scheduler.
 
 Compilation happens in each process from source (or is loaded from numba's cache);
 nothing compiled travels over the network.
+
+On a scheduler (``dask scheduler --preload hipstudy.study.preload``) ``dask_setup`` only
+imports the task code (:func:`import_task_code`): a scheduler unpickles every task it is
+sent, and the first one naming hipstudy's task function would otherwise import it then.
 """
 
 from __future__ import annotations
@@ -87,6 +91,31 @@ def warm(probe_yaml: str | None = None, analyse: bool = True) -> None:
             fcntl.flock(lock, fcntl.LOCK_UN)
 
 
-def dask_setup(worker: object) -> None:
-    """dask's preload hook: warm this worker before it takes tasks."""
+TASK_MODULES = ("hipstudy.study.worker",)
+"""What a study's tasks are pickled against (``run_cases``, ``CaseTask``, ``StoreLayout``)."""
+
+
+def import_task_code(modules: tuple[str, ...] = TASK_MODULES) -> None:
+    """Import ``modules`` (those a study's tasks name) in this process (a dask scheduler).
+
+    dask's scheduler deserializes every task it receives, importing the module of each
+    pickled function and class on first sight: ``hipstudy.study.worker`` with xarray,
+    zarr and omegaconf, 1.7 s here on a loaded 2-core machine. Done before the study's
+    clock starts (:func:`hipstudy.study.cluster.dask_client` calls this on an external
+    scheduler), that import no longer holds the first tasks.
+    """
+    from importlib import import_module
+
+    for module in modules:
+        import_module(module)
+
+
+def dask_setup(server: object) -> None:
+    """dask's preload hook: warm a worker before it takes tasks; on a scheduler, import
+    the task code only (no kernels are run there)."""
+    from distributed import Scheduler
+
+    if isinstance(server, Scheduler):
+        import_task_code()
+        return
     warm()

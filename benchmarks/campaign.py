@@ -14,10 +14,20 @@ Usage::
     python benchmarks/campaign.py --clusters local      # the embedded cluster only
     python benchmarks/campaign.py --no-analysis         # the solver and the store only
     python benchmarks/campaign.py --scale 1000 --duration-s 0.05   # one big grid
+    python benchmarks/campaign.py --task-stream --clusters local,external,cold
 
 Timing: ``compute`` runs from the first task submitted to the last committed, after the
 cluster start and the numba warm-up (fixed costs reported apart as ``startup``).
 Efficiency = T(1 worker) / (2 T(2 workers)) on ``compute``.
+
+``--task-stream`` adds, per worker and on the workers' own clocks (:class:`TaskClock`),
+when its first task arrived and started after the submission, the mean gap between its
+tasks, its task time beyond the cases' own timers, its idle tail before the run ended and
+its CPU time over its busy time (below 1: it waited for a core), and the CPU time of the
+driver, the scheduler and the whole host over the timed window: figures a loaded host does
+not distort the way it distorts wall-clock efficiency. ``--clusters cold`` is the external
+cluster with its scheduler not prepared (the behaviour before
+:func:`hipstudy.study.cluster.prepare_scheduler`), to compare in one run.
 
 ``--scale N`` runs one N-case grid (cup radius x clearance) on the embedded cluster with
 all cores and reports the end-to-end wall time (planning included), the driver's peak

@@ -229,7 +229,8 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
     cluster : dict
         The ``cluster`` config. ``name``: ``local`` (``n_workers``: default all cores,
         processes with one thread each, ``dashboard_address``), ``address``
-        (``address``: ``tcp://HOST:PORT`` of a running ``dask scheduler``), or ``slurm``
+        (``address``: ``tcp://HOST:PORT`` of a running ``dask scheduler``, made to import
+        hipstudy's task code first: :func:`prepare_scheduler`), or ``slurm``
         / ``pbs`` (``n_jobs`` batch jobs, see :func:`jobqueue_cluster`). ``local`` and
         the batch presets run the scheduler here, with ``allowed_failures``.
     n_tasks : int, optional
@@ -240,6 +241,9 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
     ConfigError
         ``cluster.address`` does not answer, ``cluster.n_workers`` is not positive, or a
         batch preset without dask-jobqueue.
+    ClusterError
+        An external scheduler without workers for ``cluster.no_workers_timeout_s``, or
+        one that cannot import hipstudy.
     """
     with _quiet_dask_logs() as quiet:
         yield from _dask_client(cluster, n_tasks, quiet)

@@ -141,6 +141,34 @@ def probe_scheduler(address: str, timeout_s: float = PROBE_TIMEOUT_S) -> None:
                           f"the dashboard's HTTP port); {hint}.")
 
 
+def prepare_scheduler(client: Client, address: str) -> None:
+    """Have the external scheduler at ``address`` import the task code now
+    (:func:`~hipstudy.study.preload.import_task_code`), before the study's clock.
+
+    A scheduler imports the module of every function a task names when it unpickles the
+    first such task: done then, the import (~1.7 s, 0.8 CPU-s on a loaded 2-core machine)
+    held the study's first tasks and cost each fresh scheduler a fixed delay inside the
+    run (the campaign benchmark's 1 -> 2 worker efficiency of 78-85 %). A no-op on a
+    scheduler that already has it (``--preload hipstudy.study.preload``, a second study).
+
+    Raises
+    ------
+    ClusterError
+        The scheduler cannot import hipstudy (another Python environment): it could not
+        unpickle any of the study's tasks either.
+    """
+    from hipstudy.study import preload
+
+    modules = preload.TASK_MODULES
+    try:
+        client.run_on_scheduler(preload.import_task_code, modules)
+    except Exception as exc:  # noqa: BLE001 - whatever the scheduler raised, it cannot run us
+        raise ClusterError(f"cluster.address={address}: the dask scheduler there cannot "
+                           f"import {', '.join(modules)} ({_first_line(exc)}); start "
+                           "it from the Python environment hipstudy is installed in (it "
+                           "unpickles every task).") from None
+
+
 def jobqueue_cluster(cluster: dict) -> object:
     """A dask-jobqueue cluster (``SLURMCluster`` or ``PBSCluster``) from a ``cluster`` config.
 
@@ -201,7 +229,8 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
     cluster : dict
         The ``cluster`` config. ``name``: ``local`` (``n_workers``: default all cores,
         processes with one thread each, ``dashboard_address``), ``address``
-        (``address``: ``tcp://HOST:PORT`` of a running ``dask scheduler``), or ``slurm``
+        (``address``: ``tcp://HOST:PORT`` of a running ``dask scheduler``, made to import
+        hipstudy's task code first: :func:`prepare_scheduler`), or ``slurm``
         / ``pbs`` (``n_jobs`` batch jobs, see :func:`jobqueue_cluster`). ``local`` and
         the batch presets run the scheduler here, with ``allowed_failures``.
     n_tasks : int, optional
@@ -212,6 +241,9 @@ def dask_client(cluster: dict, n_tasks: int | None = None) -> Iterator[Client]:
     ConfigError
         ``cluster.address`` does not answer, ``cluster.n_workers`` is not positive, or a
         batch preset without dask-jobqueue.
+    ClusterError
+        An external scheduler without workers for ``cluster.no_workers_timeout_s``, or
+        one that cannot import hipstudy.
     """
     with _quiet_dask_logs() as quiet:
         yield from _dask_client(cluster, n_tasks, quiet)
@@ -258,6 +290,7 @@ def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Cl
                                    "s (cluster.no_workers_timeout_s); giving up, nothing was "
                                    "run; start workers with `dask worker "
                                    f"{address}`.") from None
+            prepare_scheduler(client, address)
             yield client
         finally:
             quiet["keep_quiet"] = client.status != "running"

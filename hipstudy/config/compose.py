@@ -12,6 +12,7 @@ Where the configs come from (Hydra's search path, first match wins):
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import difflib
 import functools
@@ -200,15 +201,16 @@ def _hint(key: str) -> str:
 
 def _explain(exc: Exception, overrides: Sequence[str]) -> ConfigError:
     text = str(exc)
-    missing = re.search(r"Could not find '([^/']+)/([^']+)'", text)
+    missing = re.search(r"Could not find '([^/']+)/([^']*)'", text)
     if missing:
         group, option = missing.groups()
-        options = re.findall(r"^\t(\S+)$", text, flags=re.MULTILINE)
+        options = re.findall(r"^\t(\S+)$", text, flags=re.MULTILINE) or \
+            sorted(config_groups().get(group, []))
         valid = ", ".join(options) if options else "see conf/" + group
         close = difflib.get_close_matches(option, options, n=1)
         hint = f" Did you mean {group}={close[0]}?" if close else ""
-        return ConfigError(f"{group}={option}: unknown option; valid options are {valid}."
-                           f"{hint}")
+        what = "unknown option" if option else "no option given"
+        return ConfigError(f"{group}={option}: {what}; valid options are {valid}.{hint}")
     unknown = re.search(r"Could not override '([^']+)'", text)
     if unknown:
         key = unknown.group(1)
@@ -267,13 +269,53 @@ def _refuse_additions(overrides: Sequence[str]) -> None:
                           "hipstudy run --help.")
 
 
-def _hydra_compose(overrides: list[str]) -> DictConfig:
-    GlobalHydra.instance().clear()
-    try:
-        with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
-            return hydra_compose(CONFIG_NAME, overrides=overrides + _searchpath_override())
-    finally:
+COMPOSE_CACHE_SIZE = 64
+"""Compositions kept by :func:`hydra_compose_cached` (a few hundred kB each)."""
+_COMPOSED: dict[tuple, DictConfig] = {}
+
+
+def _yaml_signature(dirs: Sequence[Path]) -> tuple:
+    """(path, mtime, size) of every YAML file below ``dirs``: an edited, added or removed
+    config file changes it (a stat per file, ~1 ms for the built-in tree)."""
+    found = []
+    for root in dirs:
+        for folder, _, names in os.walk(root):
+            for name in names:
+                if name.endswith((".yaml", ".yml")):
+                    path = os.path.join(folder, name)
+                    with contextlib.suppress(OSError):
+                        stat = os.stat(path)
+                        found.append((path, stat.st_mtime_ns, stat.st_size))
+    return tuple(sorted(found))
+
+
+def hydra_compose_cached(directory: Path, name: str, overrides: list[str],
+                         watch: Sequence[Path]) -> DictConfig:
+    """Hydra's composition of config ``name`` of ``directory`` with ``overrides``, cached.
+
+    A composition costs Hydra ~0.1-0.5 s (its defaults list); a process that composes the
+    same configs again (a notebook calling :func:`hipstudy.simulate`, a script looping over
+    ``hipstudy.cli.main``) gets a copy of the cached one. The cache key holds the YAML
+    files below ``watch`` with their modification times, so an edited config file is
+    composed anew; errors are not cached.
+    """
+    key = (str(directory), name, tuple(overrides), _yaml_signature([directory, *watch]))
+    if key not in _COMPOSED:
         GlobalHydra.instance().clear()
+        try:
+            with initialize_config_dir(config_dir=str(directory), version_base=None):
+                cfg = hydra_compose(name, overrides=overrides)
+        finally:
+            GlobalHydra.instance().clear()
+        if len(_COMPOSED) >= COMPOSE_CACHE_SIZE:
+            _COMPOSED.pop(next(iter(_COMPOSED)))
+        _COMPOSED[key] = cfg
+    return copy.deepcopy(_COMPOSED[key])
+
+
+def _hydra_compose(overrides: list[str]) -> DictConfig:
+    return hydra_compose_cached(config_dir(), CONFIG_NAME,
+                                overrides + _searchpath_override(), user_config_dirs())
 
 
 def compose(overrides: Sequence[str] = (), validated: bool = True) -> DictConfig:

@@ -25,15 +25,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from hydra import compose as hydra_compose
-from hydra import initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from hipstudy.config import config_dir
-from hipstudy.config.compose import STUDIES, user_config_dirs
+from hipstudy.config.compose import STUDIES, hydra_compose_cached, user_config_dirs
 from hipstudy.errors import ConfigError
 
 STUDY_KEYS = ("description", "overrides", "grid", "zip")
@@ -114,10 +111,8 @@ def _compose_file(path: Path, label: str) -> DictConfig:
     others = [d.resolve() for d in studies_dirs() if d.is_dir() and d.resolve() != path.parent]
     searchpath = ",".join("'file://" + str(d).replace("'", "\\'") + "'" for d in others)
     overrides = [f"hydra.searchpath=[{searchpath}]"] if others else []
-    GlobalHydra.instance().clear()
     try:
-        with initialize_config_dir(config_dir=str(path.parent), version_base=None):
-            return hydra_compose(path.stem, overrides=overrides)
+        return hydra_compose_cached(path.parent, path.stem, overrides, others)
     except HydraException as exc:
         raise ConfigError(f"--study {label}: {str(exc).splitlines()[0]}") from None
     except yaml.MarkedYAMLError as exc:
@@ -134,8 +129,6 @@ def _compose_file(path: Path, label: str) -> DictConfig:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{_shown(path)}: not UTF-8 text (byte at offset {exc.start}); "
                           "save it as UTF-8.") from None
-    finally:
-        GlobalHydra.instance().clear()
 
 
 def _sweep_text(label: str, key: str, value: object) -> str:

@@ -1,9 +1,11 @@
 """The fast Composer gives exactly what Hydra's compose gives, and the same errors."""
 
+import shutil
+
 import pytest
 from omegaconf import OmegaConf
 
-from hipstudy.config import Composer, case_id, compose
+from hipstudy.config import Composer, case_id, compose, config_dir
 from hipstudy.errors import ConfigError
 
 OVERRIDES = [
@@ -41,3 +43,19 @@ def test_composer_errors_match_compose(bad):
     with pytest.raises(ConfigError) as fast:
         Composer()(bad)
     assert str(fast.value) == str(hydra.value)
+
+
+def test_the_composition_cache_sees_edited_config_files(tmp_path, monkeypatch):
+    # Compositions are cached per process (hydra_compose_cached); the key holds every config
+    # file's mtime and size, so an edited option is composed anew, and each call gets its
+    # own copy.
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    monkeypatch.setenv("HIPSTUDY_CONF", str(conf))
+    first = compose(["implant=default"], validated=False)
+    assert first.implant.cup_radius_mm == 25.0
+    first.implant.cup_radius_mm = 1.0  # a caller's change does not reach the cache
+    assert compose(["implant=default"], validated=False).implant.cup_radius_mm == 25.0
+    path = conf / "implant" / "default.yaml"
+    path.write_text(path.read_text().replace("cup_radius_mm: 25.0", "cup_radius_mm: 18.25"))
+    assert compose(["implant=default"], validated=False).implant.cup_radius_mm == 18.25

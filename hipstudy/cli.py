@@ -23,6 +23,7 @@ import argparse
 import os
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 import numpy as np
 
@@ -244,6 +245,13 @@ def cmd_wav(args: argparse.Namespace) -> int:
     if os.path.isdir(args.out):
         raise StoreError(f"--out {args.out}: is a directory; give a file name, e.g. "
                          f"--out {os.path.join(args.out, 'squeak.wav')}.")
+    _refuse_out_in_stores(args.out, [args.store])
+    parent = os.path.dirname(os.path.abspath(args.out))
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.path.isdir(parent):
+        raise StoreError(f"--out {args.out}: {parent} is a file, not a directory; give a file "
+                         "name in a directory.")
     ds = open_study(args.store)
     case = ds.isel(parse_selector(ds, args.case))
     if case.status.values.item() != "ok":
@@ -265,6 +273,20 @@ def cmd_wav(args: argparse.Namespace) -> int:
     return 0
 
 
+def _refuse_out_in_stores(out: str, stores: Sequence[str]) -> None:
+    """Refuse an ``--out`` path that is one of ``stores`` or inside one."""
+    from pathlib import Path
+
+    target = Path(out).resolve()
+    for store in stores:
+        if "://" in store:
+            continue  # an object-store URL: --out (a local path) cannot be inside it
+        inside = Path(store).resolve()
+        if target == inside or inside in target.parents:
+            raise StoreError(f"--out {out}: is inside the store {store}; give a path "
+                             "outside it (a store holds only its results).")
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     """``hipstudy report``: the HTML/Markdown comparison report of one or more stores."""
     from pathlib import Path
@@ -275,13 +297,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise StoreError(f"--out {args.out}: is a file; give a directory for the report "
                          "(it is created if missing).")
-    for store in [args.store, *args.compare]:
-        if "://" in store:
-            continue  # an object-store URL: --out (a local directory) cannot be inside it
-        inside = Path(store).resolve()
-        if out.resolve() == inside or inside in out.resolve().parents:
-            raise StoreError(f"--out {args.out}: is inside the store {store}; give a "
-                             "directory outside it (a store holds only its results).")
+    _refuse_out_in_stores(args.out, [args.store, *args.compare])
     index = build_report([args.store, *args.compare], args.out, cases=args.cases)
     print(f"{index}: report of {', '.join([args.store, *args.compare])}")
     return 0
@@ -363,9 +379,17 @@ class _RunHelp(argparse.Action):
         parser.exit()
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (like every other error)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``hipstudy: error: MESSAGE; see PROG --help.`` and exit 2."""
+        self.exit(EXIT_USER_ERROR, f"hipstudy: error: {message}; see {self.prog} --help.\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hipstudy`` command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="hipstudy", description="Parametric simulation campaigns of squeaking "
         "ceramic-on-ceramic hip prostheses.")
     verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
@@ -475,7 +499,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return handler(args)
     except HipstudyError as exc:
-        print(f"hipstudy: error: {exc}", file=sys.stderr)
+        print(f"hipstudy: error: {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("hipstudy: interrupted; finished cases are kept, rerun the same command to "
@@ -484,8 +508,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - every fault ends in one sentence
         if os.environ.get("HIPSTUDY_TRACEBACK"):
             raise
-        print(f"hipstudy: error: {_fault_sentence(args, exc)}", file=sys.stderr)
+        print(f"hipstudy: error: {_one_line(_fault_sentence(args, exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line: a line break in an echoed value is shown as ``\\n``."""
+    return text.replace("\r", "\\r").replace("\n", "\\n")
 
 
 def _fault_sentence(args: argparse.Namespace, exc: BaseException) -> str:
@@ -500,6 +529,10 @@ def _fault_sentence(args: argparse.Namespace, exc: BaseException) -> str:
         where = exc.filename or store or "the store"
         return (f"disk full writing {where}; cases done are safe (committed cases are "
                 "never lost); free space and rerun the same command.")
+    out = getattr(args, "out", None)
+    if isinstance(exc, OSError) and out and exc.filename and os.path.abspath(
+            str(exc.filename)).startswith(os.path.abspath(out)):
+        return f"--out {out}: cannot write it ({exc.strerror or brief}); give a writable path."
     if store and args.verb in ("status", "query", "report", "wav"):
         return (f"{store}: cannot read the store ({brief}); run `hipstudy check {store}` "
                 f"to find the damaged cases and `hipstudy check {store} --repair` to mark them "

@@ -50,6 +50,20 @@ the solver's steps, and every renormalisation is a row of the growth table (see
 between renormalisations, inside float64 (e^±709) for any |λ| the model shows (the default
 case: λ₁ ≈ −74 1/s)."""
 
+MAX_PERIOD_S = 1e4
+"""Longest gait cycle [s]: a walking cycle lasts ~1 s; hours per cycle is a unit mistake."""
+MAX_LOAD_N = 1e5
+"""Largest gait force component [N]: ~30 times the ISO 14242-1 peak (3 kN), ~15 times the
+highest hip contact forces measured in vivo (the limit of a CSV profile's forces too)."""
+MAX_FLEXION_DEG = 180.0
+"""Largest flexion mean and amplitude [deg] (the hip flexes about -20 to +120 deg)."""
+MAX_LOAD_SCALE = 100.0
+"""Largest ``gait.load_scale`` (the ISO 14242-1 table times 100 is a 300 kN peak)."""
+
+MAX_SEPARATION_STIFFNESS_N_M = 1e10
+"""Largest microseparation spring stiffness [N/m]: 1000 times the default 1e7 N/m (the
+spring imposes a displacement; a stiffer one only makes the solver's steps shorter)."""
+
 MAX_SPEED_M_S = 100.0
 """Largest initial head speed component [m/s]: walking moves the head in the cup at mm/s
 to m/s; 100 m/s is beyond any impact in the joint (a faster head crosses the 50 µm
@@ -130,6 +144,18 @@ RULES = (
 )
 
 
+GAIT_RULES = (
+    Rule("gait.period_s", MIN_PERIOD_S, MAX_PERIOD_S),
+    Rule("gait.load_n", -MAX_LOAD_N, MAX_LOAD_N),
+    Rule("gait.load_x_n", -MAX_LOAD_N, MAX_LOAD_N),
+    Rule("gait.load_scale", 0.0, MAX_LOAD_SCALE, open_low=True),
+    Rule("gait.flexion_amplitude_deg", -MAX_FLEXION_DEG, MAX_FLEXION_DEG),
+    Rule("gait.flexion_mean_deg", -MAX_FLEXION_DEG, MAX_FLEXION_DEG),
+)
+"""Keys of the gait options that have them (checked where present: the constant gait has
+``load_n``, the ISO one ``load_scale`` and the flexion keys)."""
+
+
 SPATIAL_RULES = (
     Rule("implant.inclination_deg", 0.0, 90.0),
     Rule("implant.anteversion_deg", -90.0, 90.0),
@@ -139,7 +165,7 @@ SPATIAL_RULES = (
     Rule("gait.abduction_scale", 0.0, 10.0),
     Rule("gait.rotation_scale", 0.0, 10.0),
     Rule("gait.microseparation_mm", 0.0, 5.0),
-    Rule("gait.microseparation_stiffness_n_m", 0.0, open_low=True),
+    Rule("gait.microseparation_stiffness_n_m", 0.0, MAX_SEPARATION_STIFFNESS_N_M, open_low=True),
     Rule("gait.microseparation_on_phase", 0.0, 1.0),
     Rule("gait.microseparation_off_phase", 0.0, 1.0),
     Rule("gait.microseparation_ramp_phase", 0.0, 0.5, open_low=True),
@@ -397,14 +423,9 @@ def _check_gait(cfg: Section, gait_period_s: Period) -> None:
         scale = float(cfg.gait.get("load_scale", 1.0))
         peak = _iso_peak_n() * scale
         _check_rule(cfg, Rule("gait.swing_load_n", 0.0, peak, open_high=True))
-    for key in ("gait.period_s", "gait.load_n", "gait.load_x_n", "gait.load_scale",
-                "gait.flexion_amplitude_deg", "gait.flexion_mean_deg"):
-        if cfg.select(key) is not None:
-            if key == "gait.period_s":
-                _check_rule(cfg, Rule(key, MIN_PERIOD_S))
-                continue
-            low = 0.0 if key == "gait.load_scale" else None
-            _check_rule(cfg, Rule(key, low, open_low=low is not None))
+    for rule in GAIT_RULES:
+        if cfg.select(rule.key) is not None:
+            _check_rule(cfg, rule)
     gait_period_s(cfg.gait)
 
 

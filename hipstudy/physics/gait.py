@@ -201,6 +201,22 @@ _UNITS = {
 """Accepted units per column (matched case-insensitively) and their factor to SI."""
 
 
+PROFILE_LIMITS = {"f_x": (1e5, "N"), "f_y": (1e5, "N"), "omega": (1e3, "rad/s")}
+"""Largest magnitude of a CSV profile's forces [N] and flexion speed [rad/s]: 100 kN is
+~30 times the ISO 14242-1 peak (3 kN) and ~15 times the highest hip contact forces
+measured in vivo (stumbling, ~8 body weights); walking flexes the hip at up to ~5 rad/s.
+Beyond them a value is a unit mistake (and the solver's steps fall below
+``solver.min_step_s``)."""
+
+
+def _all_numbers(row: list[str]) -> bool:
+    try:
+        [float(v) for v in row]
+    except ValueError:
+        return False
+    return True
+
+
 MIN_PROFILE_S = 1e-3
 """Shortest time span of a CSV profile [s] (a shorter one is a unit mistake, and would
 take millions of cycles to simulate a second)."""
@@ -271,17 +287,26 @@ def csv_profile(path: str | Path, periodic: bool = True) -> GaitProfile:
     if len(rows) < 3:
         raise ProfileError(f"gait.path={path}: needs a header and at least two rows of data.")
     columns = _parse_header(rows[0], path)
+    for line, row in enumerate(rows[1:], 2):
+        if len(row) != len(columns):
+            raise ProfileError(f"gait.path={path}: data line {line} has {len(row)} values; "
+                               f"every row must have {len(columns)}, one per header column.")
     try:
         data = np.array([[float(v) for v in row] for row in rows[1:]])
     except ValueError as exc:
-        raise ProfileError(f"gait.path={path}: a value is not a number ({exc}).") from None
-    if data.ndim != 2 or data.shape[1] != len(columns):
-        raise ProfileError(f"gait.path={path}: every row must have {len(columns)} values.")
+        line = next(n for n, row in enumerate(rows[1:], 2) if not _all_numbers(row))
+        raise ProfileError(f"gait.path={path}: a value is not a number ({exc}) at data line "
+                           f"{line}.") from None
     cols = {key: data[:, k] * scale for k, (key, scale) in enumerate(columns) if key}
     for key, col in cols.items():
         if not np.all(np.isfinite(col)):
             row = int(np.flatnonzero(~np.isfinite(col))[0]) + 2
             raise ProfileError(f"gait.path={path}: column {key} has NaN/inf at line {row}.")
+        limit = PROFILE_LIMITS.get(key)
+        if limit is not None and np.any(np.abs(col) > limit[0]):
+            row = int(np.flatnonzero(np.abs(col) > limit[0])[0])
+            raise ProfileError(f"gait.path={path}: column {key} is {col[row]:g} {limit[1]} at "
+                               f"line {row + 2}; it must be within ±{limit[0]:g} {limit[1]}.")
     time = cols["time"]
     if np.any(np.diff(time) <= 0.0):
         row = int(np.flatnonzero(np.diff(time) <= 0.0)[0]) + 3

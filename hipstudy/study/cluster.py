@@ -34,10 +34,17 @@ JOB_KEYS = ("cores", "processes", "memory", "walltime", "queue", "account",
 WORKER_PRELOAD = ["--preload", "hipstudy.study.preload"]
 JOB_START_TIMEOUT_S = 3600.0
 NO_WORKERS_TIMEOUT_S = 60.0
+"""Default ``cluster.no_workers_timeout_s``: how long a study waits with no worker left."""
 MAX_LOCAL_WORKERS_PER_CORE = 4
 """A local cluster runs one single-threaded process per worker: past a few per core they
 only add memory (~150 MB each) and context switches, and 10^5 would fork-bomb the machine."""
-"""Default ``cluster.no_workers_timeout_s``: how long a study waits with no worker left."""
+MAX_WAIT_S = 1e7
+"""Longest ``cluster.no_workers_timeout_s`` [s] (~116 days, like ``solver.wall_time_limit_s``)."""
+MAX_COUNTS = {"allowed_failures": 1000, "batch_size": 1_000_000, "n_jobs": 10_000,
+              "cores": 4096, "processes": 4096}
+"""Largest value of each count of ``cluster.*``: beyond them a value is a typo (10^4 batch
+jobs, 4096 cores or worker processes per job, a case retried 1000 times)."""
+DASHBOARD = re.compile(r"^(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]*):(?P<port>[0-9]{1,5})$")
 CLUSTER_NAMES = ("local", "address", *JOBQUEUE_CLASSES)
 ADDRESS = re.compile(r"^(?:(?P<scheme>[A-Za-z0-9+.-]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|"
                      r"[A-Za-z0-9_.-]+):(?P<port>[0-9]{1,5})$")
@@ -84,19 +91,60 @@ def check_cluster(cluster: dict) -> None:
         raise ConfigError(f"cluster.name={name}: must be one of {', '.join(CLUSTER_NAMES)}.")
     _int_key(cluster, "n_workers", 1, "all cores" if name == "local" else "",
              MAX_LOCAL_WORKERS_PER_CORE * (os.cpu_count() or 1) if name == "local" else None)
-    _int_key(cluster, "allowed_failures", 0, "dask's default")
-    _int_key(cluster, "batch_size", 1, "automatic")
+    _int_key(cluster, "allowed_failures", 0, "dask's default", MAX_COUNTS["allowed_failures"])
+    _int_key(cluster, "batch_size", 1, "automatic", MAX_COUNTS["batch_size"])
     timeout = cluster.get("no_workers_timeout_s")
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(
-            timeout, int | float) or not math.isfinite(timeout) or timeout <= 0):
+            timeout, int | float) or not math.isfinite(timeout) or not 0 < timeout <= MAX_WAIT_S):
         raise ConfigError(f"cluster.no_workers_timeout_s={timeout}: must be a number of "
-                          "seconds > 0.")
+                          f"seconds in (0, {MAX_WAIT_S:g}].")
+    check_dashboard(cluster.get("dashboard_address"))
     if name == "address":
         check_address(cluster.get("address"))
     if name in JOBQUEUE_CLASSES:
-        _int_key(cluster, "n_jobs", 1, "1")
-        for key in ("cores", "processes"):
-            _int_key(cluster, key, 1, "1")
+        for key in ("n_jobs", "cores", "processes"):
+            _int_key(cluster, key, 1, "1", MAX_COUNTS[key])
+        _check_job_strings(cluster)
+
+
+def check_dashboard(address: object) -> None:
+    """Refuse a ``cluster.dashboard_address`` that is not ``[HOST]:PORT`` (or null: none).
+
+    Raises
+    ------
+    ConfigError
+        Not a string ``HOST:PORT`` / ``:PORT`` with a port in [0, 65535].
+    """
+    if address is None:
+        return
+    match = DASHBOARD.match(address) if isinstance(address, str) else None
+    if not match or int(match.group("port")) > 65535:
+        raise ConfigError(f"cluster.dashboard_address={address}: must be [HOST]:PORT with a "
+                          "port in [0, 65535] (e.g. :8787; :0 picks a free port) or null "
+                          "(no dashboard).")
+
+
+WALLTIME = re.compile(r"^(\d+-)?\d{1,3}(:\d{2}){0,2}$")
+"""A batch walltime: [DAYS-]HOURS[:MM[:SS]] or MINUTES (what SLURM and PBS accept)."""
+
+
+def _check_job_strings(cluster: dict) -> None:
+    """``cluster.memory`` (dask's byte sizes, e.g. 16GB) and ``cluster.walltime``."""
+    from dask.utils import parse_bytes
+
+    memory = cluster.get("memory")
+    if memory is not None:
+        try:
+            size = parse_bytes(memory) if isinstance(memory, str) else None
+        except (ValueError, TypeError):
+            size = None
+        if not size or size <= 0:
+            raise ConfigError(f"cluster.memory={memory}: must be a size per job such as 16GB "
+                              "or 4000MB.")
+    walltime = cluster.get("walltime")
+    if walltime is not None and not (isinstance(walltime, str) and WALLTIME.match(walltime)):
+        raise ConfigError(f"cluster.walltime={walltime}: must be HH:MM:SS (or DAYS-HH:MM:SS), "
+                          "e.g. 02:00:00.")
 
 
 def _first_line(exc: BaseException) -> str:

@@ -123,10 +123,12 @@ def _parse(overrides: Sequence[str]) -> list[Override]:
     try:
         return OverridesParser.create().parse_overrides(list(overrides))
     except HydraException as exc:
+        from hipstudy.config.compose import _unparsable
+
         first = str(exc).splitlines()
         detail = first[1].strip() if len(first) > 1 else ""
-        raise ConfigError(f"{first[0].rstrip('.')}: malformed override"
-                          f"{' (' + detail + ')' if detail else ''}; see Hydra's override "
+        raise ConfigError(f"{_unparsable(overrides)}: malformed override ({first[0].rstrip('.')}"
+                          f"{'; ' + detail if detail else ''}); see Hydra's override "
                           "grammar, e.g. key=1,2,3 or key=range(0,10,2).") from None
 
 
@@ -144,6 +146,9 @@ def _sweep_values(override: Override) -> list[str]:
     except HydraException:
         raise ConfigError(f"{override.input_line}: glob() sweeps are not supported; list the "
                           "options, e.g. friction=dry,low.") from None
+    except ValueError as exc:  # range(a,b,0)
+        raise ConfigError(f"{override.input_line}: not a valid sweep ({exc}); e.g. "
+                          "range(16,26,2) for 16, 18, ..., 24.") from None
     if not values:
         raise ConfigError(f"{override.input_line}: the sweep has no values.")
     return values

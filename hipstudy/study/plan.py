@@ -206,7 +206,7 @@ def check_grid_size(grid: Grid, max_cases: float | None = None,
     text = next((o.split("=", 1)[1] for o in reversed(grid.fixed)
                  if o.split("=", 1)[0].lstrip("+") == "study.max_cases"), None)
     limit = MAX_CASES
-    if text not in (None, "", "null"):
+    if text not in (None, "null"):
         try:
             limit = int(text)
             if limit < 1:
@@ -311,8 +311,13 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
         name = ad_hoc_name(definition.name, named, grid_digest(grid, list(ids)))
         OmegaConf.update(cfg, "study.name", name)
         stores = {str(cfg.study.store)}
+    store = stores.pop()
+    if str(store).strip() in ("", ".", "None"):
+        raise ConfigError(f"study.store={'null' if store in (None, 'None') else store}: give "
+                          "the store's path, e.g. study.store=results/my_study.zarr (or "
+                          "study.name=NAME for results/NAME.zarr).")
     probe = compose(list(grid.case(0).overrides) + [f"solver.duration_s={PROBE_DURATION_S}"])
-    return StudyPlan(definition, tuple(command_overrides), grid, cases, location(stores.pop()),
+    return StudyPlan(definition, tuple(command_overrides), grid, cases, location(store),
                      OmegaConf.to_container(cfg.cluster, resolve=True), analyse,
                      OmegaConf.to_yaml(probe, resolve=True))
 

@@ -253,6 +253,11 @@ arithmetic. No attribute access, calls, subscripts, lambdas or pandas' ``@`` loc
 filter is data and never runs code."""
 
 
+MAX_FILTER_CHARS = 2000
+"""Longest ``--where`` / ``--cases`` expression [characters]: a filter of a few terms is a
+few dozen; 5000 terms (20 000 characters) exhaust Python's parser (RecursionError)."""
+
+
 def check_filter(where: str, columns: list[str], option: str) -> None:
     """Refuse a filter that is not a data-only expression over ``columns``.
 
@@ -261,6 +266,10 @@ def check_filter(where: str, columns: list[str], option: str) -> None:
     StoreError
         A syntax error, a construct outside :data:`FILTER_NODES`, or an unknown name.
     """
+    if len(where) > MAX_FILTER_CHARS:
+        raise StoreError(f"{option} {where[:40]!r}...: is {len(where)} characters long; a "
+                         f"filter has at most {MAX_FILTER_CHARS} (select with fewer terms, "
+                         "e.g. cup_radius_mm in [16, 20, 25]).")
     try:
         tree = ast.parse(where.strip(), mode="eval")
     except SyntaxError as exc:
@@ -330,6 +339,9 @@ def parse_selector(ds: xr.Dataset, selector: str) -> dict[str, int]:
         if not sep or dim not in dims:
             raise StoreError(f"--case {selector}: {part!r} is not dim=value; dims are "
                              f"{', '.join(dims) or 'none (one case: use its id)'}.")
+        if dim in at:
+            raise StoreError(f"--case {selector}: {dim} is given twice; give each of "
+                             f"{', '.join(dims)} once.")
         labels = [_scalar(v) for v in ds[dim].values]
         value = _parse_label(text, labels)
         if value not in labels:

@@ -9,8 +9,16 @@ import math
 import pytest
 from omegaconf import OmegaConf
 
+from hipstudy.cli import main
 from hipstudy.config import build_case, compose
-from hipstudy.config.validate import BOOL_KEYS, RULES, SPATIAL_RULES, host_memory_bytes, validate
+from hipstudy.config.validate import (
+    BOOL_KEYS,
+    GAIT_RULES,
+    RULES,
+    SPATIAL_RULES,
+    host_memory_bytes,
+    validate,
+)
 from hipstudy.errors import ConfigError
 from tests.study.conftest import run_cli
 
@@ -47,7 +55,7 @@ def message(overrides):
     (["analysis.lyapunov=maybe"], "analysis.lyapunov=maybe: must be true or false."),
     (["solver.min_step_s=1e-3", "solver.max_step_s=1e-5"],
      "solver.min_step_s=0.001: must be <= solver.max_step_s (1e-05)."),
-    (["gait.period_s=1e-12"], "gait.period_s=1e-12: must be >= 0.001."),
+    (["gait.period_s=1e-12"], "gait.period_s=1e-12: must be in [0.001, 10000]."),
     (["initial.x_mm=abc"], "initial.x_mm=abc: must be a finite number."),
     (["initial.vx_m_s=inf"], "initial.vx_m_s=inf: must be in [-100, 100]."),
     # Issue #12 leftovers: absurd-but-positive counts and sizes have an upper bound.
@@ -82,7 +90,7 @@ def composed(tmp_path_factory):
     profile = tmp_path_factory.mktemp("gait") / "profile.csv"
     profile.write_text("time [s],f_x [N],f_y [N],omega [rad/s]\n0,0,300,0\n1,0,300,0\n")
     return {"default": compose([]), "csv": compose(["gait=csv", f"gait.path={profile}"]),
-            "spatial": compose(["model=spatial"])}
+            "spatial": compose(["model=spatial"]), "constant": compose(["gait=constant"])}
 
 
 def refusal(cfg, key, value):
@@ -106,6 +114,15 @@ def test_every_numeric_key_refuses_nan_inf_and_values_above_its_bound(composed, 
         above = int(rule.high * 10) if rule.integer else rule.high * 10
         assert refusal(cfg, rule.key, above) == (
             f"{rule.key}={above}: must be {rule.describe()}.")
+
+
+@pytest.mark.parametrize("rule", GAIT_RULES, ids=lambda rule: rule.key)
+def test_every_gait_key_refuses_nan_inf_and_absurd_values(composed, rule):
+    # Issue #12 census: gait.flexion_amplitude_deg=1e30 ran (a meaningless case) and
+    # gait.load_scale=1e30 failed in the solver ("step size fell below solver.min_step_s").
+    cfg = composed["constant" if rule.key in ("gait.load_n", "gait.load_x_n") else "default"]
+    for value in (math.nan, math.inf, -1e30, 1e30):
+        assert refusal(cfg, rule.key, value) == f"{rule.key}={value}: must be {rule.describe()}."
 
 
 @pytest.mark.parametrize("key", BOOL_KEYS)
@@ -157,7 +174,8 @@ def test_good_values_still_pass():
                                                       "interpolation cannot be resolved"),
     ("analysis.band_hz=abc", "analysis.band_hz=abc: must be [LOW, HIGH]"),
     ("cluster.n_workers=abc", "cluster.n_workers=abc: must be an integer in [1, "),
-    ("cluster.allowed_failures=abc", "cluster.allowed_failures=abc: must be an integer >= 0"),
+    ("cluster.allowed_failures=abc",
+     "cluster.allowed_failures=abc: must be an integer in [0, 1000]"),
     ("solver.cycles=1000000", "solver.cycles=1000000: one case would hold"),
 ])
 def test_cli_one_line_no_store(tmp_path, override, text):
@@ -168,4 +186,33 @@ def test_cli_one_line_no_store(tmp_path, override, text):
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
     assert done.stderr.startswith(f"hipstudy: error: {text}"), done.stderr
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(("argv", "expected"), [
+    # Issue #12 census (benchmarks/bad_inputs.py): each was a traceback, a catch-all
+    # "unexpected ..." sentence, a message without the key, or argparse's usage block.
+    (["run", "friction="], "friction=: no option given; valid options are coulomb, dry, low, "
+                           "none."),
+    (["run", "-m", "implant.cup_radius_mm=range(16,26,0)"],
+     "implant.cup_radius_mm=range(16,26,0): not a valid sweep (range() arg 3 must not be "
+     "zero); e.g. range(16,26,2) for 16, 18, ..., 24."),
+    (["run", "-m", "implant.cup_radius_mm=[1,"], "implant.cup_radius_mm=[1,: malformed "
+                                                 "override (no viable alternative at input"),
+    (["run", "study.max_cases="], "study.max_cases=: must be an integer >= 1."),
+    (["run", "--cfg", "some"], "argument --cfg: invalid choice: 'some' (choose from 'job', "
+                               "'all'); see hipstudy run --help."),
+    (["query"], "the following arguments are required: store; see hipstudy query --help."),
+    (["frobnicate"], "argument VERB: invalid choice: 'frobnicate'"),
+    (["run", "--bogus"], "unrecognized arguments: --bogus; see hipstudy --help."),
+])
+def test_cli_input_errors_are_one_line(capsys, tmp_path, monkeypatch, argv, expected):
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's errors exit from inside main()
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith(f"hipstudy: error: {expected}"), err
     assert not any(tmp_path.iterdir())

@@ -18,6 +18,8 @@ ROWS = "0,0,100,0\n0.5,0,200,1\n1,0,100,0\n"
     ('"time [s]","f_x [N]","f_y [N]","omega [rad/s]"\n' + ROWS).encode(),  # quoted header
     (HEADER.replace(",", ", ") + "\n" + ROWS.replace(",", ", ")).encode(),  # blanks
     f"{HEADER}\r\n{ROWS}".replace("\n", "\r\n").encode(),                  # CRLF
+    f"{HEADER}\n{ROWS}".replace("0,0,100,0\n0.5", "-1,0,100,0\n-0.5").replace(
+        "\n1,", "\n0,").encode(),                                       # starts at t < 0
 ])
 def test_odd_but_valid_csvs_are_read(tmp_path, content):
     path = tmp_path / "p.csv"
@@ -34,6 +36,19 @@ def test_odd_but_valid_csvs_are_read(tmp_path, content):
      "not UTF-8 text (byte 0xe9 at offset 41); save the CSV as UTF-8."),
     ("\0\1\2binary" * 20, "a binary file, not a CSV text; give a CSV of time, f_x, f_y, omega "
                           "with units in the header."),
+    # Issue #12 census: a short or long row was "a value is not a number (setting an array
+    # element with a sequence. The requested array has an inhomogeneous shape ...)".
+    (HEADER + "\n0,0,100,0\n0.5,0\n1,0,100,0\n",
+     "data line 3 has 2 values; every row must have 4, one per header column."),
+    (HEADER + "\n0,0,100,0\n0.5,0,200,1,9\n1,0,100,0\n",
+     "data line 3 has 5 values; every row must have 4, one per header column."),
+    # ...and absurd forces or speeds ran (1e300 N overflowed the store's cast).
+    (HEADER + "\n0,0,1e300,0\n0.5,0,1e300,1\n1,0,1e300,0\n",
+     "column f_y is 1e+300 N at line 2; it must be within ±100000 N."),
+    (HEADER.replace("[N]", "[kN]") + "\n0,0,1,0\n0.5,200,1,1\n1,0,1,0\n",
+     "column f_x is 200000 N at line 3; it must be within ±100000 N."),
+    (HEADER + "\n0,0,300,0\n0.5,0,300,1e30\n1,0,300,0\n",
+     "column omega is 1e+30 rad/s at line 3; it must be within ±1000 rad/s."),
     (HEADER + "\n0,0,100,0\n0.5e-12,0,200,1\n1e-12,0,100,0\n",
      "the profile spans 1e-12 s; a gait cycle must span at least 0.001 s (is the time column "
      "in the unit its header says?)."),

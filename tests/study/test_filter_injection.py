@@ -43,3 +43,15 @@ def test_code_in_a_filter_is_refused_before_anything_runs(where: str, said: str,
         matching(FRAME, where, "--where")
     assert said in str(info.value)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("where", ["1" + " + 1" * 5000,
+                                   "cup_radius_mm == 1 or " * 100 + "cup_radius_mm == 2"])
+def test_a_huge_filter_is_refused_as_a_filter(where: str) -> None:
+    # Issue #12 census: 5001 terms hit a RecursionError in Python's parser, which the CLI
+    # reported as "cannot read the store (RecursionError ...)".
+    with pytest.raises(StoreError) as info:
+        matching(FRAME, where, "--where")
+    assert str(info.value) == (f"--where {where[:40]!r}...: is {len(where)} characters long; "
+                               "a filter has at most 2000 (select with fewer terms, e.g. "
+                               "cup_radius_mm in [16, 20, 25]).")

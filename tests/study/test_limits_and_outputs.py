@@ -9,6 +9,7 @@ import time
 
 import zarr
 
+from hipstudy.cli import main
 from hipstudy.study.lock import StoreLock
 from tests.study.conftest import run_cli
 
@@ -80,3 +81,40 @@ def test_report_cases_is_data_only(grid_store, tmp_path):
                     "@pd.io.common.os.system('touch pwned') == 0"], tmp_path)
     assert done.returncode == 2 and "--cases" in done.stderr
     assert not (tmp_path / "pwned").exists()
+
+
+def _main_error(capsys, argv):
+    """One in-process CLI call that must fail with one line: that line."""
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("hipstudy: error: "), err
+    return err.removeprefix("hipstudy: error: ").rstrip("\n")
+
+
+def test_wav_out_never_lands_in_a_store_or_under_a_file(grid_store, tmp_path, capsys):
+    # Issue #12 census: `wav --out STORE/a.wav` wrote into the store, and `--out FILE/x`
+    # was blamed on the store ("cannot read the store (FileExistsError ...)").
+    before = sorted(str(p) for p in grid_store.rglob("*"))
+    case = ["--case", "cup_radius_mm=25,friction=dry"]
+    inside = grid_store / "a.wav"
+    assert _main_error(capsys, ["wav", str(grid_store), *case, "--out", str(inside)]) == (
+        f"--out {inside}: is inside the store {grid_store}; give a path outside it (a store "
+        "holds only its results).")
+    assert sorted(str(p) for p in grid_store.rglob("*")) == before
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("keep")
+    assert _main_error(capsys, ["wav", str(grid_store), *case, "--out", str(a_file / "x.wav")]
+                       ) == (f"--out {a_file / 'x.wav'}: {a_file} is a file, not a directory; "
+                             "give a file name in a directory.")
+    assert a_file.read_text() == "keep"
+
+
+def test_a_dim_given_twice_in_case_is_refused(grid_store, tmp_path, capsys):
+    # Issue #12 census: the last value won silently.
+    out = tmp_path / "a.wav"
+    selector = "cup_radius_mm=25,cup_radius_mm=16,friction=dry"
+    assert _main_error(capsys, ["wav", str(grid_store), "--case", selector, "--out", str(out)]
+                       ) == (f"--case {selector}: cup_radius_mm is given twice; give each of "
+                             "cup_radius_mm, friction once.")
+    assert not out.exists()

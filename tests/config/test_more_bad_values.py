@@ -200,6 +200,9 @@ def test_cli_one_line_no_store(tmp_path, override, text):
     (["run", "-m", "implant.cup_radius_mm=[1,"], "implant.cup_radius_mm=[1,: malformed "
                                                  "override (no viable alternative at input"),
     (["run", "study.max_cases="], "study.max_cases=: must be an integer >= 1."),
+    (["run", "study.store="], "study.store=: give the store's path, e.g. "
+                              "study.store=results/my_study.zarr"),
+    (["run", "study.name=x\ny"], "study.name=x\\ny: malformed override"),  # \n: one line
     (["run", "--cfg", "some"], "argument --cfg: invalid choice: 'some' (choose from 'job', "
                                "'all'); see hipstudy run --help."),
     (["query"], "the following arguments are required: store; see hipstudy query --help."),

@@ -16,7 +16,7 @@ import zarr
 
 from hipstudy import open_study
 from tests.cluster.conftest import _kill_group, free_port
-from tests.study.conftest import hipstudy_env, run_cli
+from tests.study.conftest import hipstudy_env, kill_mid_study, run_cli, written_cases
 
 TINY = ["solver.duration_s=0.005", "--no-progress"]
 
@@ -123,3 +123,37 @@ def test_scheduler_killed_mid_run_is_one_sentence_and_the_store_truth(dask_proce
     unfinished = int((status == "").sum())
     assert f"{unfinished} unfinished" in note[0]
     assert open_study(store).attrs["runs"][-1]["state"] == "scheduler lost"
+
+
+@pytest.mark.slow  # a real scheduler and worker, ~30 s; CI runs it with make test-slow
+def test_every_worker_killed_mid_run_is_a_bounded_give_up(dask_processes, tmp_path):
+    # Issue #12 item 5, first fault: "all workers killed: the driver waits for ever with no
+    # output". The worker dies after a few cases (not before the run, as in
+    # test_a_scheduler_without_workers_is_a_bounded_wait); the driver must give up after
+    # cluster.no_workers_timeout_s, keep the committed cases ok and record the rest failed.
+    cluster = dask_processes(1)
+    store = tmp_path / "w.zarr"
+    driver = subprocess.Popen(
+        [sys.executable, "-m", "hipstudy.cli", "run", "-m", "implant.cup_radius_mm=range(16,26)",
+         "solver.duration_s=0.5", "cluster.batch_size=1", "cluster.no_workers_timeout_s=3",
+         "--no-progress", "cluster=address", f"cluster.address={cluster.address}",
+         f"study.store={store}"],
+        cwd=tmp_path, env=hipstudy_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True)
+    killed_at, out, err = kill_mid_study(driver, lambda: cluster.kill_worker(0),
+                                         lambda: written_cases(store), 2, timeout_s=120)
+    assert killed_at < 10, "the kill should land mid-study"
+    assert driver.returncode == 1, out + err
+    assert "Traceback" not in err and "hipstudy: error" not in err, err
+    # The give-up line is the run's outcome, printed with the summary (as under SLURM).
+    gave_up = [line for line in out.splitlines() if line.startswith(
+        "no workers for 3 s (all left or were killed, e.g. the batch job reached its walltime "
+        "or was cancelled); giving up: ")]
+    assert len(gave_up) == 1, out + err
+    lost = int(re.search(r": (\d+) unfinished cases? recorded failed\.$", gave_up[0]).group(1))
+    status = _status(store)
+    assert lost == int((status == "failed").sum())
+    counts = re.search(r"(\d+) ok, (\d+) failed, 0 skipped", out)
+    assert counts, out
+    assert int(counts.group(1)) == int((status == "ok").sum()) >= 1
+    assert int(counts.group(2)) == int((status == "failed").sum()) == 10 - int(counts.group(1))

@@ -110,7 +110,8 @@ CSV_CASES = {
         "column 'f_x [lbf]' needs a unit in brackets, one of ["),
     "not a number": (
         f"{GOOD_HEADER}\n0,0,300,0\n0.5,0,heavy,1\n1,0,300,0\n",
-        "a value is not a number (could not convert string to float: 'heavy')."),
+        "a value is not a number (could not convert string to float: 'heavy') at data "
+        "line 3."),
     "open cycle": (
         f"{GOOD_HEADER}\n0,0,300,0\n0.5,0,3000,1\n1,0,400,0\n",
         "with gait.periodic=true the last row must repeat the first (one closed cycle); set "
@@ -158,3 +159,24 @@ def test_cli_bad_input_exits_non_zero_with_one_line_and_writes_nothing(tmp_path,
     key, value = override.split("=")
     assert key in lines[0] and value in lines[0]
     assert list(tmp_path.iterdir()) == []  # no results/, no store
+
+
+def _readme_error_examples() -> list[tuple[str, str]]:
+    """(command, printed line) of each ``$ hipstudy ...`` example of the README whose next
+    line is what it prints on stderr (``hipstudy: error: ...``)."""
+    lines = (REPO / "README.md").read_text(encoding="utf-8").splitlines()
+    return [(line[2:], after) for line, after in zip(lines, lines[1:], strict=False)
+            if line.startswith("$ hipstudy ") and after.startswith("hipstudy: error: ")]
+
+
+def test_readme_error_examples_print_as_shown(tmp_path, monkeypatch, capsys):
+    # Issue #12 item 11: the README's error example omitted the "error:" the tool prints.
+    from hipstudy.cli import main
+
+    examples = _readme_error_examples()
+    assert len(examples) >= 2  # the clearance example and the spatial-key one
+    monkeypatch.chdir(tmp_path)
+    for command, printed in examples:
+        assert main(command.split()[1:]) == 2
+        assert capsys.readouterr().err == printed + "\n", command
+    assert not any(tmp_path.iterdir())

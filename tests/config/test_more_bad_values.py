@@ -26,6 +26,10 @@ BAND = ("must be [LOW, HIGH] in Hz with 0 < LOW < HIGH <= 5e+06 and LOW below th
         "frequency (25000, solver.sample_rate_hz / 2).")
 
 
+NAME = ("must be a file name of letters, digits and ._=,+- (not empty, no '/' or '..'), e.g. "
+        "study.name=my_campaign.")
+
+
 def message(overrides):
     with pytest.raises(ConfigError) as info:
         build_case(compose(overrides))
@@ -200,6 +204,10 @@ def test_cli_one_line_no_store(tmp_path, override, text):
     (["run", "-m", "implant.cup_radius_mm=[1,"], "implant.cup_radius_mm=[1,: malformed "
                                                  "override (no viable alternative at input"),
     (["run", "study.max_cases="], "study.max_cases=: must be an integer >= 1."),
+    # Issue #12 item 9: an empty study.name wrote results/.zarr, ../../x outside results/.
+    (["run", "study.name="], f"study.name=: {NAME}"),
+    (["run", "study.name=../../x"], f"study.name=../../x: {NAME}"),
+    (["run", "study.name=a/b"], f"study.name=a/b: {NAME}"),
     (["run", "study.store="], "study.store=: give the store's path, e.g. "
                               "study.store=results/my_study.zarr"),
     (["run", "study.name=x\ny"], "study.name=x\\ny: malformed override"),  # \n: one line

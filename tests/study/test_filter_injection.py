@@ -27,6 +27,7 @@ def test_data_filters_select_rows(where: str, rows: list[int]) -> None:
 
 @pytest.mark.parametrize(("where", "said"), [
     ("@pd.io.common.os.system('touch pwned') == 0", "syntax error"),
+    ("@scalars.to_csv('written.csv') == 0", "syntax error"),
     ("friction.__class__ == 1", "Attribute is not allowed"),
     ("__import__('os').system('touch pwned') == 0", "Call is not allowed"),
     ("friction[0] == 'd'", "Subscript is not allowed"),

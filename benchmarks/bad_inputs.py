@@ -30,9 +30,11 @@ Usage::
     PYTHONPATH=. python benchmarks/bad_inputs.py            # every family, the table
     PYTHONPATH=. python benchmarks/bad_inputs.py -k csv -v  # one family, every attempt
 
-Exit status 0 if every input is handled, 1 otherwise. Runtime ≈ 1-2 min on a loaded
-2-core machine: one 2-case store is run first (for the filter and path families); every
-other input fails in validation before any simulation.
+Exit status 0 if every input is handled, 1 otherwise. Cost: ~2 min of CPU (113 s user +
+sys measured, the 2-case test store and its worker included; ~25 ms per input once Hydra's
+compositions are cached): one 2-case store is run first (for the filter and path
+families); every other input fails in validation before any simulation. Wall time follows
+the machine's load: 313 s at load average 7, 644 s at 13 on the shared 2-core machine.
 """
 
 from __future__ import annotations

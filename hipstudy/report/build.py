@@ -115,6 +115,12 @@ def _section(name: str, path: str, ds: xr.Dataset) -> StudySection:
     )
 
 
+MIN_PANEL_SAMPLES = 64
+"""Fewest stored samples a case needs for its figure (spectrogram, phase portraits) and
+audio; a shorter series (a short case kept at a decimated ``study.time_series`` rate)
+gets a note instead."""
+
+
 def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: str,
                 out_dir: Path) -> tuple[CasePanel, tuple[np.ndarray, int] | None]:
     """Draw one case's figure; return its panel and its squeak audio and audio rate [Hz]
@@ -129,11 +135,20 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
         summary = (f"status ok, response class {row['response_class']}, dominant squeak "
                    f"{squeak_text}, max penetration {row['max_penetration_um']:.3g} µm")
     case = case_dataset(ds, row, section.axes)
-    rows = np.flatnonzero(np.isfinite(np.asarray(case["ay"].values, dtype=float)))
-    if rows.size < 64:
+    if "ay" not in case:
         return CasePanel(label=prefix + label, summary=summary, figure=None, audio=None,
-                         note="No time series stored for this case (it failed before "
-                              "producing samples)."), None
+                         note="No time series in this store (study.time_series=none): its "
+                              "figure and audio need them; the results table has the "
+                              "case's values."), None
+    rows = np.flatnonzero(np.isfinite(np.asarray(case["ay"].values, dtype=float)))
+    if rows.size < MIN_PANEL_SAMPLES:
+        note = ("No time series stored for this case (it failed before producing samples)."
+                if rows.size == 0 else
+                f"Only {rows.size} samples stored for this case (at "
+                f"{ds.attrs['layout']['sample_rate_hz']:g} Hz): too few for its figure "
+                f"and audio (at least {MIN_PANEL_SAMPLES}).")
+        return CasePanel(label=prefix + label, summary=summary, figure=None, audio=None,
+                         note=note), None
     # A case's samples sit at their own times on the study's time axis (NaN elsewhere).
     case = case.isel(time=slice(int(rows[0]), int(rows[-1]) + 1))
     geometry = case_geometry(case)

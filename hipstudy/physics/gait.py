@@ -83,6 +83,12 @@ class GaitProfile:
         return self.knots_s, self.values, self.slopes, period, self.omega_sine_rad_s
 
 
+def whole_cycles(duration_s: float, period_s: float) -> int:
+    """Whole gait cycles of ``period_s`` [s] in ``duration_s`` [s]; the relative 1e-12
+    absorbs the rounding of a duration that is a whole number of cycles."""
+    return int(math.floor(duration_s / period_s * (1.0 + 1e-12)))
+
+
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def profile_at(t, knots, values, slopes, period, omega_sine):
     """(f_x, f_y, ω) at time ``t`` [s] by cubic Hermite interpolation of the table.

@@ -4,19 +4,18 @@ stroboscopic section and the tangent-linear (Lyapunov, Floquet) results."""
 from __future__ import annotations
 
 import time
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from types import ModuleType
 
 import numpy as np
 from scipy import stats
 
 from hipstudy.config.case import Case, CaseSettings
+from hipstudy.physics.gait import whole_cycles
 from hipstudy.solver import kernel as k
 from hipstudy.solver.tableaux import RKF45, Tableau
-
-if TYPE_CHECKING:
-    from hipstudy.solver.spatial_integrate import SpatialStepper
 
 STEP_BUDGET = 20_000
 """Step attempts per kernel call between guard checks (~10 ms of work; a call costs ~µs)."""
@@ -62,7 +61,7 @@ class Run:
     state: np.ndarray
 
 
-def run_fields(case: CaseSettings, stepper: Stepper | SpatialStepper, ok: bool
+def run_fields(case: CaseSettings, stepper: KernelStepper, ok: bool
                ) -> dict[str, object]:
     """The :class:`Run` fields of a finished ``stepper`` of ``case`` (either model: both
     kernels use the counter indices of :mod:`hipstudy.solver.kernel`)."""
@@ -187,47 +186,99 @@ class Integration(TangentRun):
         return float(np.log(mu) / (period_cycles * self.gait_period_s)) if mu > 0 else np.nan
 
 
+SHARED_PARAMETERS = (
+    ("P_MASS", "head_mass_kg"),
+    ("P_HEAD_RADIUS", "head_radius_m"),
+    ("P_CLEARANCE", "clearance_m"),
+    ("P_RESTITUTION", "restitution"),
+    ("P_IMPACT_FLOOR", "impact_velocity_floor_m_s"),
+    ("P_ONSET_TOL", "onset_tolerance_m"),
+    ("P_FRICTION_LAW", "friction_law"),
+    ("P_MU_STATIC", "friction_static"),
+    ("P_MU_DYNAMIC", "friction_dynamic"),
+    ("P_STRIBECK_V", "stribeck_velocity_m_s"),
+    ("P_REGULARIZATION_V", "regularization_velocity_m_s"),
+    ("P_GRAVITY", "gravity_m_s2"),
+    ("P_RTOL", "rtol"),
+    ("P_ATOL_POS", "atol_position_m"),
+    ("P_ATOL_VEL", "atol_velocity_m_s"),
+    ("P_MAX_STEP", "max_step_s"),
+    ("P_MIN_STEP", "min_step_s"),
+)
+"""The entries both kernels' parameter vectors hold: (index name in the kernel module, the
+case's attribute it is copied from)."""
+
+
+def shared_parameters(kernel: ModuleType, case: CaseSettings) -> np.ndarray:
+    """A parameter vector of ``kernel`` (either kernel module) with the entries both
+    models share (:data:`SHARED_PARAMETERS` and the sample interval [s]) set from ``case``
+    and the others 0."""
+    p = np.zeros(kernel.N_PARAMS)
+    for index, attribute in SHARED_PARAMETERS:
+        p[getattr(kernel, index)] = getattr(case, attribute)
+    p[kernel.P_SAMPLE_DT] = 1.0 / case.sample_rate_hz
+    return p
+
+
 def kernel_parameters(case: Case, tableau: Tableau = RKF45) -> np.ndarray:
     """The kernel's parameter vector for ``case`` integrated with ``tableau``."""
-    p = np.zeros(k.N_PARAMS)
+    p = shared_parameters(k, case)
     p[k.P_STIFFNESS] = case.stiffness
-    p[k.P_MASS] = case.head_mass_kg
-    p[k.P_HEAD_RADIUS] = case.head_radius_m
-    p[k.P_CLEARANCE] = case.clearance_m
-    p[k.P_RESTITUTION] = case.restitution
-    p[k.P_IMPACT_FLOOR] = case.impact_velocity_floor_m_s
-    p[k.P_ONSET_TOL] = case.onset_tolerance_m
-    p[k.P_FRICTION_LAW] = case.friction_law
-    p[k.P_MU_STATIC] = case.friction_static
-    p[k.P_MU_DYNAMIC] = case.friction_dynamic
-    p[k.P_STRIBECK_V] = case.stribeck_velocity_m_s
-    p[k.P_REGULARIZATION_V] = case.regularization_velocity_m_s
-    p[k.P_GRAVITY] = case.gravity_m_s2
-    p[k.P_RTOL] = case.rtol
-    p[k.P_ATOL_POS] = case.atol_position_m
-    p[k.P_ATOL_VEL] = case.atol_velocity_m_s
-    p[k.P_MAX_STEP] = case.max_step_s
-    p[k.P_MIN_STEP] = case.min_step_s
-    p[k.P_SAMPLE_DT] = 1.0 / case.sample_rate_hz
     p[k.P_ERROR_EXPONENT] = tableau.error_exponent
     return p
 
 
-def init_tangent(stepper: Stepper | SpatialStepper, n_tangent: int, width: int,
-                 n_stages: int) -> None:
-    """Give ``stepper`` the tangent arrays either kernel takes: room for ``n_tangent``
-    vectors of ``width`` components (d positions, d velocities, δ̇⁻), none active yet
-    (``n_active``), their stage derivatives, the renormalisation control (no
-    renormalisation due) and an empty growth log."""
-    stepper.tangent = np.zeros((n_tangent, width))
-    stepper.n_active = 0
-    stepper.tangent_stages = np.zeros((n_stages, n_tangent, width - 1))
-    stepper.control = np.zeros(k.N_TANGENT_CONTROL)
-    stepper.control[k.T_NEXT_RENORM] = np.inf
-    stepper.growth = np.zeros((0, 1))
+class KernelStepper(ABC):
+    """What the planar and the spatial stepper share: the case, its load profile and
+    tableau arrays, the counters, the output rows, the tangent arrays and the guarded
+    ``run_until``; a subclass adds its kernel's arrays and calls its kernel (``_advance``).
+
+    The tangent arrays: room for ``n_tangent`` vectors of ``tangent_width`` components
+    (d positions, d velocities, δ̇⁻), none active yet (``n_active``), their stage
+    derivatives, the renormalisation control (no renormalisation due) and an empty growth
+    log.
+    """
+
+    failure_reasons: dict[int, str] = FAILURE_REASONS
+    """Why a kernel status other than done or budget stopped the run."""
+    key_prefix = "solver."
+    """Prefix of the config keys the guard messages name."""
+
+    def __init__(self, case: CaseSettings, n_samples: int, tableau: Tableau, n_tangent: int,
+                 n_channels: int, tangent_width: int):
+        self.case = case
+        self.profile = case.gait.kernel_arrays()
+        self.tableau = (tableau.a, tableau.b, tableau.b - tableau.b_embedded, tableau.c)
+        self.counters = np.zeros(k.N_COUNTERS, dtype=np.int64)
+        self.out = np.full((n_samples, n_channels), np.nan)
+        self.tangent = np.zeros((n_tangent, tangent_width))
+        self.n_active = 0
+        self.tangent_stages = np.zeros((tableau.stages, n_tangent, tangent_width - 1))
+        self.control = np.zeros(k.N_TANGENT_CONTROL)
+        self.control[k.T_NEXT_RENORM] = np.inf
+        self.growth = np.zeros((0, 1))
+        self.error = ""
+        self.wall_time_s = 0.0
+
+    @abstractmethod
+    def _advance(self, t_end_s: float, budget: int, tangent: np.ndarray) -> int:
+        """One call of the kernel's ``advance`` to ``t_end_s`` [s] with at most ``budget``
+        step attempts and the active ``tangent`` rows; returns its status."""
+
+    def run_until(self, t_end_s: float, deadline: float) -> bool:
+        """Advance to ``t_end_s`` [s]; False (with ``self.error``) if a guard stopped it."""
+        start = time.perf_counter()
+        tangent = self.tangent[:self.n_active]
+        try:
+            self.error = run_guarded(
+                lambda budget: self._advance(t_end_s, budget, tangent), self.counters,
+                self.state, self.case, deadline, self.failure_reasons, self.key_prefix)
+        finally:
+            self.wall_time_s += time.perf_counter() - start
+        return not self.error
 
 
-class Stepper:
+class Stepper(KernelStepper):
     """A resumable integration of one case: ``run_until(t)`` advances it.
 
     Parameters
@@ -245,35 +296,17 @@ class Stepper:
 
     def __init__(self, case: Case, n_samples: int, tableau: Tableau = RKF45,
                  n_tangent: int = 0):
-        self.case = case
+        super().__init__(case, n_samples, tableau, n_tangent, k.N_CHANNELS, k.N_TANGENT)
         self.params = kernel_parameters(case, tableau)
-        self.profile = case.gait.kernel_arrays()
-        self.tableau = (tableau.a, tableau.b, tableau.b - tableau.b_embedded, tableau.c)
         self.stages = np.zeros((tableau.stages, 4))
-        self.state = k.new_state(*case.initial_state, first_step_s=min(1e-7, case.max_step_s))
-        self.counters = np.zeros(k.N_COUNTERS, dtype=np.int64)
-        self.out = np.full((n_samples, k.N_CHANNELS), np.nan)
-        init_tangent(self, n_tangent, k.N_TANGENT, tableau.stages)
+        self.state = k.new_state(*case.initial_state,
+                                 first_step_s=min(k.FIRST_STEP_S, case.max_step_s))
         self.jacobian = np.zeros((tableau.stages, k.N_JACOBIAN))
-        self.error = ""
-        self.wall_time_s = 0.0
 
-    def run_until(self, t_end_s: float, deadline: float) -> bool:
-        """Advance to ``t_end_s`` [s]; False (with ``self.error``) if a guard stopped it."""
-        start = time.perf_counter()
-        tangent = self.tangent[:self.n_active]
-
-        def advance(budget: int) -> int:
-            return k.advance(t_end_s, budget, self.params, *self.profile, *self.tableau,
-                             self.stages, self.state, self.counters, self.out, tangent,
-                             self.tangent_stages, self.jacobian, self.control, self.growth)
-
-        try:
-            self.error = run_guarded(advance, self.counters, self.state, self.case, deadline,
-                                     FAILURE_REASONS)
-        finally:
-            self.wall_time_s += time.perf_counter() - start
-        return not self.error
+    def _advance(self, t_end_s: float, budget: int, tangent: np.ndarray) -> int:
+        return k.advance(t_end_s, budget, self.params, *self.profile, *self.tableau,
+                         self.stages, self.state, self.counters, self.out, tangent,
+                         self.tangent_stages, self.jacobian, self.control, self.growth)
 
 
 @dataclass(frozen=True)
@@ -326,11 +359,11 @@ def _cycle_stops(case: Case) -> tuple[float, np.ndarray]:
     if not gait.periodic or steady:
         return np.nan, np.empty(0)
     period = case.gait.period_s
-    n = int(np.floor(case.duration_s / period * (1.0 + 1e-12)))
+    n = whole_cycles(case.duration_s, period)
     return period, period * np.arange(1, n + 1)
 
 
-def _start_tangent(stepper: Stepper | SpatialStepper, case: CaseSettings,
+def _start_tangent(stepper: KernelStepper, case: CaseSettings,
                    settings: LyapunovSettings, rows: int, transient_s: float) -> None:
     """Start the Lyapunov vectors of ``stepper`` (either model): ``settings.exponents``
     unit vectors in the tangent norm, a growth log of ``rows`` rows, renormalisation every
@@ -411,7 +444,7 @@ def _batch_edges(case: CaseSettings, settings: LyapunovSettings, cycle_times: np
     return transient, np.linspace(transient, case.duration_s, settings.batches + 1)
 
 
-def start_lyapunov(stepper: Stepper | SpatialStepper, case: CaseSettings,
+def start_lyapunov(stepper: KernelStepper, case: CaseSettings,
                    lyapunov: LyapunovSettings | None, cycle_times_s: np.ndarray
                    ) -> tuple[float, np.ndarray]:
     """Start the Lyapunov vectors of ``stepper`` (either model; nothing if ``lyapunov`` is
@@ -432,7 +465,7 @@ def start_lyapunov(stepper: Stepper | SpatialStepper, case: CaseSettings,
     return transient, edges
 
 
-def tangent_results(stepper: Stepper | SpatialStepper, lyapunov: LyapunovSettings | None,
+def tangent_results(stepper: KernelStepper, lyapunov: LyapunovSettings | None,
                     transient_s: float, edges_s: np.ndarray, ok: bool) -> dict[str, object]:
     """The :class:`TangentRun` fields of a finished ``stepper`` (either model) whose
     Lyapunov vectors were started by :func:`start_tangent` (none if ``lyapunov`` is None):

@@ -126,6 +126,10 @@ ONSET_RETRY_MIN_FACTOR = 0.05
 ONSET_RETRY_MAX_FACTOR = 0.9
 """Bounds of the factor a step that entered contact too deep is retried with."""
 
+FIRST_STEP_S = 1e-7
+"""Proposed first step [s] of a fresh state (at most ``max_step_s``); the controller
+adapts it within a few attempts."""
+
 # Time round-off tolerances: times are sums of steps, so "equal" means equal to a few ulps.
 KNOT_RTOL = 1e-12
 """A profile knot within this relative distance after t counts as reached (not next)."""
@@ -145,6 +149,15 @@ STATUS_BUDGET = 1
 STATUS_MIN_STEP = 2
 STATUS_NONFINITE = 3
 STATUS_DIVERGED = 4
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def trial_impact_rate(impact_v, rate, floor):
+    """δ̇⁻ [m/s] the damping of a penetrating state uses: the episode's ``impact_v``, or
+    out of an episode (``impact_v`` = 0) the state's own penetration rate ``rate``, floored
+    at ``floor`` [m/s] (both kernels' right-hand sides)."""
+    iv = impact_v if impact_v > 0.0 else rate
+    return max(iv, floor)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -175,8 +188,7 @@ def right_hand_side(t, x, y, vx, vy, impact_v, p, knots, values, slopes, period,
     ft = 0.0
     mu = 0.0
     if delta > 0.0:
-        iv = impact_v if impact_v > 0.0 else delta_rate
-        iv = max(iv, p[P_IMPACT_FLOOR])
+        iv = trial_impact_rate(impact_v, delta_rate, p[P_IMPACT_FLOOR])
         fn = normal_force(delta, delta_rate, iv, p[P_STIFFNESS], p[P_RESTITUTION])
         mu = friction_coefficient(
             vt, int(p[P_FRICTION_LAW]), p[P_MU_STATIC], p[P_MU_DYNAMIC], p[P_STRIBECK_V],
@@ -280,8 +292,10 @@ def next_breakpoint(t, knots, period):
 
 
 # Step control shared by the planar and the spatial kernel (:mod:`hipstudy.solver.
-# spatial_kernel`). Inlined at numba-IR level; the arithmetic is written exactly as it
-# stood in both kernels, so the steps (and the C mirror) stay bit-identical.
+# spatial_kernel`): these helpers and :func:`begin_attempt`, :func:`judge_step`,
+# :func:`finish_tangent_step` and :func:`next_step` below. Inlined at numba-IR level; the
+# arithmetic is written exactly as it stood in both kernels, so the steps (and the C
+# mirror) stay bit-identical.
 ERROR_EXPONENT_5_4 = -0.2
 """-1/5: the controller exponent of a 5(4) pair (:attr:`Tableau.error_exponent` of both
 supported tableaux, rkf45 and dopri54, is -1/order = -1/5, which rounds to -0.2); the
@@ -467,8 +481,7 @@ def _onset_saltation(x, y, vx, vy, ax, ay, onset_rate, floor, tangent):
     kernel's estimate of δ̇ at δ = 0.
     """
     if onset_rate <= floor:
-        for i in range(tangent.shape[0]):
-            tangent[i, 4] = 0.0
+        forget_impact_rate(tangent)
         return
     r = math.sqrt(x * x + y * y)
     nx = x / r
@@ -527,6 +540,123 @@ def _renormalise(t, tangent, control, growth):
     control[T_NEXT_RENORM] += control[T_INTERVAL]
     if control[T_NEXT_RENORM] <= t:
         control[T_NEXT_RENORM] = t + control[T_INTERVAL]
+
+
+# Outcomes of the step-control helpers below that do not end the call (those return a
+# ``STATUS_*`` code, which :func:`advance` returns).
+ATTEMPT_GO = -1
+"""Go on with the step attempt."""
+ATTEMPT_RETRY = -2
+"""The step was rejected: try again, from the top of the loop, with the returned step."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def forget_impact_rate(tangent):
+    """Set the δ̇⁻ component (the last) of every tangent vector to 0."""
+    last = tangent.shape[1] - 1
+    for i in range(tangent.shape[0]):
+        tangent[i, last] = 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def begin_attempt(t, h, t_end, attempts, step_budget, breakpoints, breakpoint_period,
+                  max_step, min_step):
+    """Start the next step attempt from ``t`` [s] with the proposed step ``h`` [s].
+
+    The step is capped at ``max_step`` and lands on the next stop, ``t_end`` or the next
+    breakpoint (:func:`next_breakpoint`, :func:`land_step`); a stop already reached up to
+    round-off is snapped to and the attempt starts again from it (it counts as one).
+
+    Returns
+    -------
+    tuple
+        ``(verdict, t, h, h_natural, t_stop, lands, attempts)``: ``verdict`` is
+        :data:`ATTEMPT_GO` (take the step ``h``, which ends on ``t_stop`` if ``lands``) or the
+        status the call ends with: ``STATUS_DONE`` (t reached ``t_end``), ``STATUS_BUDGET``
+        (``step_budget`` attempts spent) or ``STATUS_MIN_STEP``; ``h_natural`` is the step
+        before it was shortened to land (see :func:`next_step`); ``attempts`` counts this one.
+    """
+    while True:
+        if t >= t_end:
+            return STATUS_DONE, t, h, h, t_end, False, attempts
+        if attempts >= step_budget:
+            return STATUS_BUDGET, t, h, h, t_end, False, attempts
+        attempts += 1
+        h = min(h, max_step)
+        t_stop = min(t_end, next_breakpoint(t, breakpoints, breakpoint_period))
+        h_natural = h
+        h, lands, snapped = land_step(t, h, t_stop)
+        if not snapped:
+            break
+        t = t_stop  # already there up to round-off: snap instead of taking a null step
+    if h < min_step and not lands:
+        return STATUS_MIN_STEP, t, h, h_natural, t_stop, lands, attempts
+    return ATTEMPT_GO, t, h, h_natural, t_stop, lands, attempts
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def judge_step(err, t, h, t_stop, lands, old_delta, new_delta, impact_v, min_step, onset_tol,
+               max_penetration, exponent, tab_e, tangent, tangent_stages, control, counters):
+    """Accept or reject a step of ``h`` [s] from ``t`` [s] from its error ratio and its
+    penetrations.
+
+    ``err`` is the state's embedded error over its tolerance; with tangent vectors their
+    error (:func:`_tangent_error`, tolerance ``control[T_RTOL]``) counts too. A non-finite
+    error shrinks the step by :data:`NONFINITE_FACTOR`, an error above 1 by
+    :func:`step_factor`, and a step that enters contact (``impact_v`` = 0) deeper than
+    ``onset_tol`` [m] is retried by :func:`onset_retry_factor`; each of these counts a
+    rejection in ``counters``. ``old_delta``, ``new_delta`` [m] are the penetrations at the
+    step's start and end, ``min_step`` [s] the step below which a non-finite error ends the
+    call, ``max_penetration`` [m] the divergence bound, ``exponent`` the controller's;
+    ``t_stop``, ``lands`` as :func:`begin_attempt` returned them.
+
+    Returns
+    -------
+    tuple
+        ``(verdict, err, h, t_new)``: :data:`ATTEMPT_GO` (accepted; ``err`` the combined
+        error ratio, ``t_new`` the step's end: ``t_stop`` exactly if it lands there),
+        :data:`ATTEMPT_RETRY` (rejected; ``h`` the shorter step), ``STATUS_NONFINITE``
+        (non-finite at the minimum step) or ``STATUS_DIVERGED``.
+    """
+    if tangent.shape[0] > 0:
+        err = max(err, _tangent_error(h, tab_e, tangent, tangent_stages, control,
+                                      control[T_RTOL]))
+    if not math.isfinite(err):
+        if h <= min_step:
+            return STATUS_NONFINITE, err, h, t
+        counters[C_REJECTED] += 1
+        return ATTEMPT_RETRY, err, h * NONFINITE_FACTOR, t
+    if err > 1.0:
+        counters[C_REJECTED] += 1
+        return ATTEMPT_RETRY, err, h * step_factor(err, exponent), t
+    if impact_v == 0.0 and new_delta > onset_tol:
+        # Entered contact too deep: retry shorter, aiming at half the tolerance.
+        counters[C_REJECTED] += 1
+        return ATTEMPT_RETRY, err, h * onset_retry_factor(old_delta, new_delta, onset_tol), t
+    if new_delta > max_penetration:
+        return STATUS_DIVERGED, err, h, t
+    return ATTEMPT_GO, err, h, t_stop if lands else t + h
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def finish_tangent_step(t_new, impact_v, tangent, control, growth):
+    """After an accepted step to ``t_new`` [s] (and the onset saltation, if one began an
+    episode): out of contact (``impact_v`` = 0) δ̇⁻ is reset, so w_δ̇⁻ = 0; renormalise if
+    due (:func:`_renormalise`)."""
+    if impact_v == 0.0:
+        forget_impact_rate(tangent)
+    if t_new >= control[T_NEXT_RENORM]:
+        _renormalise(t_new, tangent, control, growth)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def next_step(h, err, exponent, lands, h_natural):
+    """The step [s] proposed after an accepted step ``h`` with error ratio ``err``
+    (:func:`step_factor`), at least ``h_natural`` after a step shortened to land."""
+    h *= step_factor(err, exponent)
+    if lands:
+        h = max(h, h_natural)
+    return h
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -602,9 +732,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
     n_out = out.shape[0]
     sample_dt = p[P_SAMPLE_DT]
     clearance = p[P_CLEARANCE]
-    rtol = p[P_RTOL]
-    atol_q = p[P_ATOL_POS]
-    atol_v = p[P_ATOL_VEL]
+    rtol, atol_q, atol_v = p[P_RTOL], p[P_ATOL_POS], p[P_ATOL_VEL]
     error_exponent = p[P_ERROR_EXPONENT]
     t = state[S_TIME]
     x = state[S_X]
@@ -631,25 +759,11 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             counters[C_NEXT_SAMPLE] = row + 1
     ax = state[S_AX]
     ay = state[S_AY]
-    status = STATUS_BUDGET
     attempts = 0
     while True:
-        if t >= t_end:
-            status = STATUS_DONE
-            break
-        if attempts >= step_budget:
-            break
-        attempts += 1
-        h = min(h, p[P_MAX_STEP])
-        t_stop = min(t_end, next_breakpoint(t, knots, period))
-        h_natural = h  # restored after a step shortened to land on t_stop
-        h, lands, snapped = land_step(t, h, t_stop)
-        if snapped:
-            # Already there up to round-off: snap instead of taking a null step.
-            t = t_stop
-            continue
-        if h < p[P_MIN_STEP] and not lands:
-            status = STATUS_MIN_STEP
+        status, t, h, h_natural, t_stop, lands, attempts = begin_attempt(
+            t, h, t_end, attempts, step_budget, knots, period, p[P_MAX_STEP], p[P_MIN_STEP])
+        if status != ATTEMPT_GO:
             break
         # Stages: stage 0 is the derivative at the current point.
         stages[0, 0] = vx
@@ -707,32 +821,17 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             abs(evx) / (atol_v + rtol * max(abs(vx), abs(vx_new))),
             abs(evy) / (atol_v + rtol * max(abs(vy), abs(vy_new))),
         )
-        if n_vec > 0:
-            err = max(err, _tangent_error(h, tab_e, tangent, tangent_stages, control,
-                                          control[T_RTOL]))
-        if not math.isfinite(err):
-            if h <= p[P_MIN_STEP]:
-                status = STATUS_NONFINITE
-                break
-            h *= NONFINITE_FACTOR
-            counters[C_REJECTED] += 1
-            continue
-        if err > 1.0:
-            h *= step_factor(err, error_exponent)
-            counters[C_REJECTED] += 1
-            continue
         new_delta = math.sqrt(x_new * x_new + y_new * y_new) - clearance
         old_delta = math.sqrt(x * x + y * y) - clearance
-        if impact_v == 0.0 and new_delta > p[P_ONSET_TOL]:
-            # Entered contact too deep: retry shorter, aiming at half the tolerance.
-            h *= onset_retry_factor(old_delta, new_delta, p[P_ONSET_TOL])
-            counters[C_REJECTED] += 1
+        status, err, h, t_new = judge_step(
+            err, t, h, t_stop, lands, old_delta, new_delta, impact_v, p[P_MIN_STEP],
+            p[P_ONSET_TOL], clearance, error_exponent, tab_e, tangent, tangent_stages, control,
+            counters)
+        if status == ATTEMPT_RETRY:
             continue
-        if new_delta > clearance:
-            status = STATUS_DIVERGED
+        if status != ATTEMPT_GO:
             break
-        # Accept.
-        t_new = t_stop if lands else t + h
+        # Accepted: a new contact episode begins (δ̇⁻ at the onset) or one ends.
         old_impact_v = impact_v
         onset_rate_raw = 0.0
         if new_delta > 0.0:
@@ -755,19 +854,8 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             right_hand_side(t_new, x_new, y_new, vx_new, vy_new, impact_v, p, knots, values,
                             slopes, period, omega_sine))
         counters[C_RHS] += 1
-        if n_vec > 0:
-            _tangent_update(h, tab_b, tangent, tangent_stages)
-            acceleration_jacobian(x_new, y_new, vx_new, vy_new, impact_v, delta_end, rate_end,
-                                  fn_end, ft_end, mu_end, vt_end, p, jac, 0)
-            if impact_v == 0.0:
-                for i in range(n_vec):
-                    tangent[i, 4] = 0.0
-            elif old_impact_v == 0.0:
-                _onset_saltation(x_new, y_new, vx_new, vy_new, ax_new, ay_new, onset_rate_raw,
-                                 p[P_IMPACT_FLOOR], tangent)
-            if t_new >= control[T_NEXT_RENORM]:
-                _renormalise(t_new, tangent, control, growth)
-        # Dense output on the uniform grid inside (t, t_new].
+        # Dense output on the uniform grid inside (t, t_new] (before the tangent update,
+        # which it does not touch).
         row = counters[C_NEXT_SAMPLE]
         sample_iv = old_impact_v if old_impact_v > 0.0 else impact_v
         while row < n_out and row * sample_dt <= t_new + SAMPLE_TOL_S:
@@ -780,6 +868,14 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             counters[C_RHS] += 1
             row += 1
         counters[C_NEXT_SAMPLE] = row
+        if n_vec > 0:
+            _tangent_update(h, tab_b, tangent, tangent_stages)
+            acceleration_jacobian(x_new, y_new, vx_new, vy_new, impact_v, delta_end, rate_end,
+                                  fn_end, ft_end, mu_end, vt_end, p, jac, 0)
+            if impact_v != 0.0 and old_impact_v == 0.0:
+                _onset_saltation(x_new, y_new, vx_new, vy_new, ax_new, ay_new, onset_rate_raw,
+                                 p[P_IMPACT_FLOOR], tangent)
+            finish_tangent_step(t_new, impact_v, tangent, control, growth)
         t = t_new
         x = x_new
         y = y_new
@@ -788,9 +884,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
         ax = ax_new
         ay = ay_new
         counters[C_ACCEPTED] += 1
-        h *= step_factor(err, error_exponent)
-        if lands:
-            h = max(h, h_natural)
+        h = next_step(h, err, error_exponent, lands, h_natural)
     state[S_TIME] = t
     state[S_X] = x
     state[S_Y] = y
@@ -804,7 +898,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
 
 
 def new_state(x: float, y: float, vx: float, vy: float, t: float = 0.0,
-              first_step_s: float = 1e-7) -> np.ndarray:
+              first_step_s: float = FIRST_STEP_S) -> np.ndarray:
     """A fresh integrator state at (t, q, q̇), out of contact."""
     state = np.zeros(N_STATE)
     state[[S_TIME, S_X, S_Y, S_VX, S_VY, S_STEP]] = t, x, y, vx, vy, first_step_s

@@ -9,13 +9,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hipstudy.config.spatial_case import SpatialCase
+from hipstudy.physics.gait import whole_cycles
 from hipstudy.solver import spatial_kernel as sk
 from hipstudy.solver.integrate import (
+    KernelStepper,
     LyapunovSettings,
     TangentRun,
-    init_tangent,
     run_fields,
-    run_guarded,
+    shared_parameters,
     start_lyapunov,
     tangent_results,
 )
@@ -52,35 +53,17 @@ class SpatialIntegration(TangentRun):
 
 def kernel_parameters(case: SpatialCase) -> np.ndarray:
     """The spatial kernel's parameter vector for ``case``."""
-    p = np.zeros(sk.N_PARAMS)
+    p = shared_parameters(sk, case)
     pole = case.pole
     p[sk.P_STIFFNESS_CAP] = case.stiffness_cap
     p[sk.P_STIFFNESS_RIM] = case.stiffness_rim
-    p[sk.P_MASS] = case.head_mass_kg
-    p[sk.P_HEAD_RADIUS] = case.head_radius_m
     p[sk.P_CUP_RADIUS] = case.cup_radius_m
-    p[sk.P_CLEARANCE] = case.clearance_m
     p[sk.P_FILLET_RADIUS] = case.fillet_radius_m
     p[sk.P_COS_OPEN] = np.cos(case.half_opening_rad)
     p[sk.P_SIN_OPEN] = np.sin(case.half_opening_rad)
     p[sk.P_BLEND_START] = case.half_opening_rad - case.rim_transition_rad
     p[sk.P_BLEND_WIDTH] = case.rim_transition_rad
     p[sk.P_POLE_X:sk.P_POLE_Z + 1] = pole
-    p[sk.P_RESTITUTION] = case.restitution
-    p[sk.P_IMPACT_FLOOR] = case.impact_velocity_floor_m_s
-    p[sk.P_ONSET_TOL] = case.onset_tolerance_m
-    p[sk.P_FRICTION_LAW] = case.friction_law
-    p[sk.P_MU_STATIC] = case.friction_static
-    p[sk.P_MU_DYNAMIC] = case.friction_dynamic
-    p[sk.P_STRIBECK_V] = case.stribeck_velocity_m_s
-    p[sk.P_REGULARIZATION_V] = case.regularization_velocity_m_s
-    p[sk.P_GRAVITY] = case.gravity_m_s2
-    p[sk.P_RTOL] = case.rtol
-    p[sk.P_ATOL_POS] = case.atol_position_m
-    p[sk.P_ATOL_VEL] = case.atol_velocity_m_s
-    p[sk.P_MAX_STEP] = case.max_step_s
-    p[sk.P_MIN_STEP] = case.min_step_s
-    p[sk.P_SAMPLE_DT] = 1.0 / case.sample_rate_hz
     p[sk.P_MAX_PENETRATION] = case.max_penetration_m
     p[sk.P_PERIOD] = case.gait.period_s
     p[sk.P_SEPARATION] = case.separation_m
@@ -106,7 +89,7 @@ def breakpoints(case: SpatialCase) -> np.ndarray:
     return np.unique(np.asarray(times, dtype=float))
 
 
-class SpatialStepper:
+class SpatialStepper(KernelStepper):
     """A resumable spatial integration: ``run_until(t)`` advances it.
 
     ``n_tangent``: room for this many tangent vectors (:attr:`tangent`, width
@@ -114,45 +97,28 @@ class SpatialStepper:
     integrated (0: the plain kernel).
     """
 
+    failure_reasons = FAILURE_REASONS
+    key_prefix = ""
+    """Guard messages without the planar "solver." prefix, as this driver always had: a
+    SpatialCase need not come from a config (spatial_case())."""
+
     def __init__(self, case: SpatialCase, n_samples: int, tableau: Tableau = RKF45,
                  n_tangent: int = 0):
-        self.case = case
+        super().__init__(case, n_samples, tableau, n_tangent, sk.N_CHANNELS, sk.N_TANGENT)
         self.params = kernel_parameters(case)
-        self.profile = case.gait.kernel_arrays()
         self.rotations = np.ascontiguousarray(case.rotations_rad, dtype=float)
         self.breakpoints = breakpoints(case)
-        self.tableau = (tableau.a, tableau.b, tableau.b - tableau.b_embedded, tableau.c)
         self.stages = np.zeros((tableau.stages, 6))
         self.work = np.zeros((4, 6))
         self.state = sk.new_state(case.initial_position_m, case.initial_velocity_m_s,
-                                  first_step_s=min(1e-7, case.max_step_s))
-        self.counters = np.zeros(sk.N_COUNTERS, dtype=np.int64)
-        self.out = np.full((n_samples, sk.N_CHANNELS), np.nan)
-        init_tangent(self, n_tangent, sk.N_TANGENT, tableau.stages)
+                                  first_step_s=min(sk.FIRST_STEP_S, case.max_step_s))
         self.tangent_work = np.zeros(sk.N_TANGENT)
-        self.error = ""
-        self.wall_time_s = 0.0
 
-    def run_until(self, t_end_s: float, deadline: float) -> bool:
-        """Advance to ``t_end_s`` [s]; False (with ``self.error``) if a guard stopped it."""
-        start = time.perf_counter()
-        tangent = self.tangent[:self.n_active]
-
-        def advance(budget: int) -> int:
-            return sk.advance(t_end_s, budget, self.params, *self.profile, self.rotations,
-                              self.breakpoints, *self.tableau, self.stages, self.work,
-                              self.state, self.counters, self.out, tangent,
-                              self.tangent_stages, self.tangent_work, self.control,
-                              self.growth)
-
-        try:
-            # Guard messages without the planar "solver." prefix, as this driver always had:
-            # a SpatialCase need not come from a config (spatial_case()).
-            self.error = run_guarded(advance, self.counters, self.state, self.case, deadline,
-                                     FAILURE_REASONS, key_prefix="")
-        finally:
-            self.wall_time_s += time.perf_counter() - start
-        return not self.error
+    def _advance(self, t_end_s: float, budget: int, tangent: np.ndarray) -> int:
+        return sk.advance(t_end_s, budget, self.params, *self.profile, self.rotations,
+                          self.breakpoints, *self.tableau, self.stages, self.work,
+                          self.state, self.counters, self.out, tangent,
+                          self.tangent_stages, self.tangent_work, self.control, self.growth)
 
 
 def integrate_spatial(case: SpatialCase, tableau: Tableau = RKF45,
@@ -183,8 +149,7 @@ def integrate_spatial(case: SpatialCase, tableau: Tableau = RKF45,
         Samples, counters, status, the optional section and exponents.
     """
     period = case.gait.period_s
-    n_cycles = int(np.floor(case.duration_s / period * (1.0 + 1e-12))) if case.gait.periodic \
-        else 0
+    n_cycles = whole_cycles(case.duration_s, period) if case.gait.periodic else 0
     cycle_times = period * np.arange(1, n_cycles + 1)
     stepper = SpatialStepper(case, case.n_samples, tableau,
                              n_tangent=lyapunov.exponents if lyapunov else 0)

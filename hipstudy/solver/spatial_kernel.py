@@ -2,9 +2,11 @@
 head centre's three translations, e and ė in the pelvis frame.
 
 It follows the planar kernel (:mod:`hipstudy.solver.kernel`) step for step, with the same
-choices and for the same reasons: compiled ``njit(nogil=True, cache=True)``, no allocation
-(the caller owns state, counters, stage, work and output arrays), resumable with a step
-budget so the Python driver checks the wall clock between calls; contact-onset rejection
+choices and for the same reasons, and calls its step control (``begin_attempt``,
+``judge_step``, ``next_step``, the tangent-vector arithmetic) rather than repeating it:
+compiled ``njit(nogil=True, cache=True)``, no allocation (the caller owns state, counters,
+stage, work and output arrays), resumable with a step budget so the Python driver checks
+the wall clock between calls; contact-onset rejection
 (a step entering contact deeper than ``onset_tolerance_m`` is retried shorter, the onset
 rate δ̇⁻ taken at δ = 0 with δ̇² linear in δ across the step, then held for the episode);
 steps land on breakpoints (the load profile's knots and the microseparation window's ramp
@@ -39,6 +41,8 @@ from hipstudy.physics.spatial import cup_contact, head_angular_velocity, swing_w
 # The counters and status codes are the planar kernel's, so one driver loop
 # (:func:`hipstudy.solver.integrate.run_guarded`) serves both kernels.
 from hipstudy.solver.kernel import (  # noqa: F401 (re-exported: sk.C_*, sk.STATUS_*)
+    ATTEMPT_GO,
+    ATTEMPT_RETRY,
     C_ACCEPTED,
     C_IMPACTS,
     C_NEXT_SAMPLE,
@@ -46,8 +50,8 @@ from hipstudy.solver.kernel import (  # noqa: F401 (re-exported: sk.C_*, sk.STAT
     C_RHS,
     C_STARTED,
     ERROR_EXPONENT_5_4,
+    FIRST_STEP_S,
     N_COUNTERS,
-    NONFINITE_FACTOR,
     SAMPLE_TOL_S,
     START_SAMPLE_TOL_S,
     STATUS_BUDGET,
@@ -55,19 +59,17 @@ from hipstudy.solver.kernel import (  # noqa: F401 (re-exported: sk.C_*, sk.STAT
     STATUS_DONE,
     STATUS_MIN_STEP,
     STATUS_NONFINITE,
-    T_NEXT_RENORM,
-    T_RTOL,
     T_SCALE_POSITION,
     T_SCALE_VELOCITY,
     _hermite5,
-    _renormalise,
-    _tangent_error,
     _tangent_update,
-    land_step,
-    next_breakpoint,
+    begin_attempt,
+    finish_tangent_step,
+    forget_impact_rate,
+    judge_step,
+    next_step,
     onset_rate_at_contact,
-    onset_retry_factor,
-    step_factor,
+    trial_impact_rate,
 )
 
 # Indices into the float64 parameter vector.
@@ -187,8 +189,7 @@ def right_hand_side(t, ex, ey, ez, vx, vy, vz, impact_v, p, knots, values, slope
     mu = 0.0
     slip = 0.0
     if delta > 0.0:
-        iv = impact_v if impact_v > 0.0 else rate
-        iv = max(iv, p[P_IMPACT_FLOOR])
+        iv = trial_impact_rate(impact_v, rate, p[P_IMPACT_FLOOR])
         fn = normal_force(delta, rate, iv, stiffness, p[P_RESTITUTION])
         # f_b = g (P̂ - cos θ n) with cos θ = n·P̂ (zero outside the blend band).
         cos_t = nx * px + ny * py + nz * pz
@@ -378,8 +379,7 @@ def _onset_saltation(y, ax, ay, az, onset_rate, p, control, tangent, w):
     ``y`` is the accepted step's end, (ax, ay, az) its ë; ``w`` a work row.
     """
     if onset_rate <= p[P_IMPACT_FLOOR]:
-        for i in range(tangent.shape[0]):
-            tangent[i, 6] = 0.0
+        forget_impact_rate(tangent)
         return
     for c in range(3):
         w[c] = y[3 + c]
@@ -436,32 +436,24 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         Counters and the next output row, updated in place.
     out : ndarray (n_samples, N_CHANNELS)
         Samples on the grid ``row * p[P_SAMPLE_DT]``.
-    tangent : ndarray (n_vectors, N_TANGENT)
-        Tangent vectors [m, m/s, m/s per unit], updated in place; 0 rows: none.
-    tangent_stages : ndarray (n_stages, >= n_vectors, 6)
-        Work array for the tangent stage derivatives.
+    tangent, tangent_stages, control, growth
+        As for :func:`hipstudy.solver.kernel.advance` (the planar kernel's ``T_*`` control
+        indices), with N_TANGENT = 7 components (e, ė, δ̇⁻) [m, m/s, m/s per unit] and 6
+        stage derivatives.
     tangent_work : ndarray (N_TANGENT,)
         Work row (a tangent stage vector).
-    control : ndarray (N_TANGENT_CONTROL,)
-        Renormalisation control (the planar kernel's ``T_*`` indices), updated in place.
-    growth : ndarray (n_rows, 1 + n_renormalised)
-        Per renormalisation: its time [s], then the log stretch of each vector [-].
 
     Returns
     -------
     int
-        A ``STATUS_*`` code.
+        A ``STATUS_*`` code (the planar kernel's).
     """
     n_stages = tab_c.size
     n_out = out.shape[0]
     sample_dt = p[P_SAMPLE_DT]
-    rtol = p[P_RTOL]
-    atol_q = p[P_ATOL_POS]
-    atol_v = p[P_ATOL_VEL]
+    rtol, atol_q, atol_v = p[P_RTOL], p[P_ATOL_POS], p[P_ATOL_VEL]
     bp_period = p[P_BREAKPOINT_PERIOD]
-    t = state[S_TIME]
-    h = state[S_STEP]
-    impact_v = state[S_IMPACT_V]
+    t, h, impact_v = state[S_TIME], state[S_STEP], state[S_IMPACT_V]
     y = state[S_E:S_E + 6]  # a view: e then ė, updated in place on acceptance
     acc = state[S_A:S_A + 3]
     stage_y = work[0]
@@ -483,24 +475,12 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
             _write_sample(out, row, t, y, impact_v, p, knots, values, slopes, load_period,
                           omega_sine, rotations)
             counters[C_NEXT_SAMPLE] = row + 1
-    status = STATUS_BUDGET
     attempts = 0
     while True:
-        if t >= t_end:
-            status = STATUS_DONE
-            break
-        if attempts >= step_budget:
-            break
-        attempts += 1
-        h = min(h, p[P_MAX_STEP])
-        t_stop = min(t_end, next_breakpoint(t, breakpoints, bp_period))
-        h_natural = h
-        h, lands, snapped = land_step(t, h, t_stop)
-        if snapped:
-            t = t_stop
-            continue
-        if h < p[P_MIN_STEP] and not lands:
-            status = STATUS_MIN_STEP
+        status, t, h, h_natural, t_stop, lands, attempts = begin_attempt(
+            t, h, t_end, attempts, step_budget, breakpoints, bp_period, p[P_MAX_STEP],
+            p[P_MIN_STEP])
+        if status != ATTEMPT_GO:
             break
         for i in range(3):
             stages[0, i] = y[3 + i]
@@ -544,30 +524,16 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         for i in range(6):
             atol = atol_q if i < 3 else atol_v
             err = max(err, abs(err_y[i]) / (atol + rtol * max(abs(y[i]), abs(new_y[i]))))
-        if n_vec > 0:
-            err = max(err, _tangent_error(h, tab_e, tangent, tangent_stages, control,
-                                          control[T_RTOL]))
-        if not math.isfinite(err):
-            if h <= p[P_MIN_STEP]:
-                status = STATUS_NONFINITE
-                break
-            h *= NONFINITE_FACTOR
-            counters[C_REJECTED] += 1
-            continue
-        if err > 1.0:
-            h *= step_factor(err, ERROR_EXPONENT_5_4)
-            counters[C_REJECTED] += 1
-            continue
         new_delta, onset_rate = penetration(new_y, p)
         old_delta, old_rate = penetration(y, p)
-        if impact_v == 0.0 and new_delta > p[P_ONSET_TOL]:
-            h *= onset_retry_factor(old_delta, new_delta, p[P_ONSET_TOL])
-            counters[C_REJECTED] += 1
+        status, err, h, t_new = judge_step(
+            err, t, h, t_stop, lands, old_delta, new_delta, impact_v, p[P_MIN_STEP],
+            p[P_ONSET_TOL], p[P_MAX_PENETRATION], ERROR_EXPONENT_5_4, tab_e, tangent,
+            tangent_stages, control, counters)
+        if status == ATTEMPT_RETRY:
             continue
-        if new_delta > p[P_MAX_PENETRATION]:
-            status = STATUS_DIVERGED
+        if status != ATTEMPT_GO:
             break
-        t_new = t_stop if lands else t + h
         old_impact_v = impact_v
         if new_delta > 0.0:
             if impact_v == 0.0:
@@ -585,15 +551,11 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         counters[C_RHS] += 1
         if n_vec > 0:
             _tangent_update(h, tab_b, tangent, tangent_stages)
-            if impact_v == 0.0:
-                for i in range(n_vec):
-                    tangent[i, 6] = 0.0
-            elif old_impact_v == 0.0:
+            if impact_v != 0.0 and old_impact_v == 0.0:
                 # onset_rate: the estimate of δ̇ at δ = 0, before the floor.
                 _onset_saltation(new_y, nax, nay, naz, onset_rate, p, control, tangent,
                                  tangent_work)
-            if t_new >= control[T_NEXT_RENORM]:
-                _renormalise(t_new, tangent, control, growth)
+            finish_tangent_step(t_new, impact_v, tangent, control, growth)
         row = counters[C_NEXT_SAMPLE]
         sample_iv = old_impact_v if old_impact_v > 0.0 else impact_v
         while row < n_out and row * sample_dt <= t_new + SAMPLE_TOL_S:
@@ -616,16 +578,14 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         acc[1] = nay
         acc[2] = naz
         counters[C_ACCEPTED] += 1
-        h *= step_factor(err, ERROR_EXPONENT_5_4)
-        if lands:
-            h = max(h, h_natural)
+        h = next_step(h, err, ERROR_EXPONENT_5_4, lands, h_natural)
     state[S_TIME] = t
     state[S_STEP] = h
     state[S_IMPACT_V] = impact_v
     return status
 
 
-def new_state(position_m, velocity_m_s, t: float = 0.0, first_step_s: float = 1e-7
+def new_state(position_m, velocity_m_s, t: float = 0.0, first_step_s: float = FIRST_STEP_S
               ) -> np.ndarray:
     """A fresh integrator state at (t, e, ė), out of contact."""
     state = np.zeros(N_STATE)

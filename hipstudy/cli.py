@@ -112,8 +112,9 @@ def _print_configs(plan: object, which: str) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """``hipstudy run``: plan the study, run what is missing, print a summary."""
-    from hipstudy.study import load_study, open_study, plan_study, run_study
+    from hipstudy.study import load_study, plan_study, run_study
     from hipstudy.study.definition import default_study
+    from hipstudy.study.query import open_study
 
     _use_config_dirs(args.config_dir)
     definition = load_study(args.study) if args.study else default_study()

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 
 RESPONSE_CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved")
 """Labels of the response classifier, in the order reports list them."""
+PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = RESPONSE_CLASSES
+# The labels by name, for the classifier's rules and the reports.
 
 MODELS = ("planar", "spatial")
 """The models (config group ``model``); each case's Dataset has the rows of its model."""

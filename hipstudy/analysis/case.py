@@ -38,7 +38,8 @@ from hipstudy.analysis.classify import Classification, classify_model, section_t
 from hipstudy.analysis.contact import contact_statistics
 from hipstudy.analysis.spectrum import SqueakSpectrum, squeak_spectrum
 from hipstudy.analysis.stickslip import stick_mask, stick_slip_fractions
-from hipstudy.variables import attrs
+from hipstudy.physics.gait import whole_cycles
+from hipstudy.variables import UNRESOLVED, attrs
 
 SAME_PEAK_RTOL = 0.01
 """Peaks of ẍ and ÿ closer than this relative distance are one peak."""
@@ -115,7 +116,7 @@ def _classify(ds: xr.Dataset, cfg: DictConfig, valid: slice, rate_hz: float) -> 
     return classify_model(
         section, tolerance, scalar("lyapunov_exponent"), scalar("lyapunov_ci_halfwidth"),
         scalar("floquet_multiplier"), ds["ax"].values[valid], 1.0 / rate_hz,
-        period if forced else None, int(np.floor(duration / period + 1e-9)))
+        period if forced else None, whole_cycles(duration, period))
 
 
 def analyse_case(ds: xr.Dataset, cfg: DictConfig) -> xr.Dataset:
@@ -178,7 +179,7 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig) -> xr.Dataset:
         out[name] = ((), value, attrs(name))
 
     result = _classify(ds, cfg, valid, rate_hz) if enough else None
-    out["response_class"] = ((), result.label if result else "unresolved",
+    out["response_class"] = ((), result.label if result else UNRESOLVED,
                             attrs("response_class"))
     reason = result.reason if result else "too few samples"
     out["classification_reason"] = ((), reason.rstrip(".") + NO_TANGENT_NOTE + "." if spatial

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from omegaconf import DictConfig, OmegaConf
 
 from hipstudy.config.identity import case_id
-from hipstudy.config.units import MM_TO_M
+from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import validate
 from hipstudy.physics.friction import FRICTION_LAWS
 from hipstudy.physics.gait import GaitProfile, constant_profile, csv_profile, iso14242_1_profile
@@ -18,8 +18,6 @@ from hipstudy.physics.geometry import (
     effective_radius,
     solid_head_mass,
 )
-
-GPA = 1e9
 
 
 def output_rows(duration_s: float, sample_rate_hz: float) -> int:
@@ -152,8 +150,8 @@ def cap_geometry(cfg: DictConfig) -> tuple[float, float, float, float, float]:
     cup = imp.cup_radius_mm * MM_TO_M
     clearance = imp.clearance_mm * MM_TO_M
     head = cup - clearance
-    modulus = effective_modulus(mat.youngs_modulus_gpa * GPA, mat.poisson_ratio,
-                                mat.youngs_modulus_gpa * GPA, mat.poisson_ratio)
+    modulus = effective_modulus(mat.youngs_modulus_gpa * GPA_TO_PA, mat.poisson_ratio,
+                                mat.youngs_modulus_gpa * GPA_TO_PA, mat.poisson_ratio)
     mass = imp.head_mass_kg if imp.head_mass_kg is not None else solid_head_mass(
         head, mat.density_kg_m3)
     return cup, clearance, head, modulus, float(mass)

@@ -23,7 +23,7 @@ from hipstudy.config.case import (
     solver_settings,
 )
 from hipstudy.config.identity import case_id
-from hipstudy.config.units import MM_TO_M
+from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import validate
 from hipstudy.physics.friction import FRICTION_LAWS
 from hipstudy.physics.gait import GaitProfile, iso14242_1_profile
@@ -152,12 +152,12 @@ def spatial_case(
     if rim_contact not in RIM_CONTACT_LAWS:
         raise ValueError(f"rim_contact must be one of {RIM_CONTACT_LAWS}, got "
                          f"{rim_contact!r}.")
-    cup = cup_radius_mm * 1e-3
-    clearance = clearance_mm * 1e-3
+    cup = cup_radius_mm * MM_TO_M
+    clearance = clearance_mm * MM_TO_M
     head = cup - clearance
-    fillet = fillet_radius_mm * 1e-3
-    modulus = effective_modulus(youngs_modulus_gpa * 1e9, poisson_ratio,
-                                youngs_modulus_gpa * 1e9, poisson_ratio)
+    fillet = fillet_radius_mm * MM_TO_M
+    modulus = effective_modulus(youngs_modulus_gpa * GPA_TO_PA, poisson_ratio,
+                                youngs_modulus_gpa * GPA_TO_PA, poisson_ratio)
     laws = {"dry": ("stribeck", 0.15, 0.10), "low": ("stribeck", 0.00015, 0.0001),
             "none": ("none", 0.0, 0.0)}
     law, mu_s, mu_d = laws[friction]
@@ -186,7 +186,7 @@ def spatial_case(
         gravity_m_s2=9.81,
         gait=gait if gait is not None else iso14242_1_profile(),
         rotations_rad=rotations_rad if rotations_rad is not None else iso14242_1_rotations(),
-        separation_m=separation_mm * 1e-3,
+        separation_m=separation_mm * MM_TO_M,
         separation_stiffness_n_m=1e7 if separation_mm > 0.0 else 0.0,
         separation_on_phase=0.62,
         separation_off_phase=0.97,

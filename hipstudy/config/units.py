@@ -11,6 +11,8 @@ MM_TO_M = 1e-3
 """Metres per millimetre (config lengths in mm → SI)."""
 M_TO_MM = 1e3
 """Millimetres per metre (SI → millimetres shown in figures)."""
+GPA_TO_PA = 1e9
+"""Pascals per gigapascal (config moduli in GPa → SI)."""
 
 
 def key_unit(name: str) -> str:

@@ -35,6 +35,7 @@ from hipstudy.report.style import (
     new_figure,
     styled,
 )
+from hipstudy.variables import CHAOTIC, PERIODIC, QUASI_PERIODIC, UNRESOLVED
 
 RESULTS = (
     ("dominant_frequency_hz", "dominant squeak frequency [Hz]"),
@@ -69,8 +70,8 @@ MAX_MAP_WIDTH_IN = 11.0
 
 CLASS_ORDER = tuple(CLASS_COLOURS)
 
-SHORT_CLASS_NAMES = {"periodic": "per.", "quasi-periodic": "q-per.", "chaotic": "chaos",
-                     "unresolved": "unres.", "failed": "failed", "missing": "–"}
+SHORT_CLASS_NAMES = {PERIODIC: "per.", QUASI_PERIODIC: "q-per.", CHAOTIC: "chaos",
+                     UNRESOLVED: "unres.", "failed": "failed", "missing": "–"}
 """Class names written into cells narrower than :data:`FULL_NAME_CELL_IN` (the legend
 gives the full names)."""
 FULL_NAME_CELL_IN = 0.75
@@ -271,7 +272,7 @@ def _class_codes(rows: pd.DataFrame, row_axis: str | None, col_axis: str,
         j = col_values.index(case[col_axis])
         label = case["response_class"]
         codes[i, j] = CLASS_ORDER.index(label) if label in CLASS_ORDER else CLASS_ORDER.index(
-            "unresolved")
+            UNRESOLVED)
     return codes
 
 
@@ -325,7 +326,7 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
                         else name.replace("-", "-\n", 1) if len(col_values) > 4 else name)
                 ax.text(j, i, text,
                         ha="center", va="center", fontsize=7,
-                        color="white" if name in ("periodic", "chaotic", "failed") else "black")
+                        color="white" if name in (PERIODIC, CHAOTIC, "failed") else "black")
         ax.set_xticks(range(len(col_values)), [format_value(v) for v in col_values])
         ax.set_xlabel(axis_label(col_axis, _numeric(col_values)))
         if row_axis:
@@ -377,7 +378,7 @@ def bifurcation_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
         marker = markers[k % len(markers)]
         for _, case in study.table.iterrows():
             label = case["response_class"]
-            colour = CLASS_COLOURS.get(label, CLASS_COLOURS["unresolved"])
+            colour = CLASS_COLOURS.get(label, CLASS_COLOURS[UNRESOLVED])
             points = case.get(SECTION_COLUMN)
             if isinstance(points, list | np.ndarray) and len(points):
                 top.plot(np.full(len(points), case[axis]), points, marker, color=colour, ms=3,

@@ -22,6 +22,8 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import LogFormatterSciNotation  # noqa: E402
 from PIL import Image  # noqa: E402
 
+from hipstudy.variables import CHAOTIC, PERIODIC, QUASI_PERIODIC, UNRESOLVED  # noqa: E402
+
 OKABE_ITO = (
     "#0072B2",  # blue
     "#E69F00",  # orange
@@ -35,10 +37,10 @@ OKABE_ITO = (
 """Okabe-Ito colour-blind-safe palette, in the order lines take it."""
 
 CLASS_COLOURS = {
-    "periodic": "#0072B2",
-    "quasi-periodic": "#009E73",
-    "chaotic": "#D55E00",
-    "unresolved": "#F0E442",
+    PERIODIC: "#0072B2",
+    QUASI_PERIODIC: "#009E73",
+    CHAOTIC: "#D55E00",
+    UNRESOLVED: "#F0E442",
     "failed": "#000000",
     "missing": "#FFFFFF",
 }

@@ -8,9 +8,8 @@ import math
 import pytest
 
 from hipstudy.config import compose
-from hipstudy.config.case import GPA
 from hipstudy.config.spatial_case import build_spatial_case
-from hipstudy.config.units import MM_TO_M
+from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import validate
 from hipstudy.errors import ConfigError
 from hipstudy.physics.geometry import effective_modulus
@@ -24,7 +23,7 @@ IMPLANT = ["model=spatial", "implant.cup_radius_mm=25", "implant.clearance_mm=0.
 def expected(law: str) -> float:
     """K_rim from the physics functions, with the implant above in SI units."""
     mat = compose(IMPLANT).material
-    youngs = mat.youngs_modulus_gpa * GPA
+    youngs = mat.youngs_modulus_gpa * GPA_TO_PA
     modulus = effective_modulus(youngs, mat.poisson_ratio, youngs, mat.poisson_ratio)
     cup, fillet = 25 * MM_TO_M, 1.5 * MM_TO_M
     head = cup - 0.05 * MM_TO_M

@@ -16,7 +16,7 @@ import numpy as np
 from hipstudy.analysis.classify.periodicity import NOISY_RESIDUAL_MAX, SECTION_WINDOW
 from hipstudy.analysis.classify.spectral import MAX_BROADBAND_FRACTION, N_LINES
 from hipstudy.analysis.classify.zero_one import K_CHAOS, K_REGULAR, MIN_ZERO_ONE_SAMPLES
-from hipstudy.variables import RESPONSE_CLASSES
+from hipstudy.variables import CHAOTIC, PERIODIC, QUASI_PERIODIC, RESPONSE_CLASSES, UNRESOLVED
 
 LABELS = RESPONSE_CLASSES
 
@@ -255,12 +255,12 @@ def decide(evidence: SeriesEvidence) -> Classification:
     threshold = f"{_num(e.lyapunov_threshold)} {unit}"
     if not e.finite or e.n_samples < MIN_SAMPLES:
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"needs a finite 1-D series of at least {MIN_SAMPLES} samples, got {e.n_samples}.",
             e,
         )
     if e.constant:
-        return _result("periodic", "constant series: an equilibrium (fixed point).", e)
+        return _result(PERIODIC, "constant series: an equilibrium (fixed point).", e)
     if e.period_source:
         if e.period_source == "harmonics":
             where = (
@@ -289,8 +289,8 @@ def decide(evidence: SeriesEvidence) -> Classification:
                 f"{e.recurrence_mismatch:.2g} of the std, {noise}"
             )
         if sign == "positive":
-            return _result("unresolved", f"{where}, but {lam} is above {threshold}.", e)
-        return _result("periodic", f"{where}.", e)
+            return _result(UNRESOLVED, f"{where}, but {lam} is above {threshold}.", e)
+        return _result(PERIODIC, f"{where}.", e)
     no_period = "no period"
     if math.isfinite(e.recurrence_mismatch) and e.recurrence_mismatch <= NOISY_RESIDUAL_MAX:
         no_period = (
@@ -299,7 +299,7 @@ def decide(evidence: SeriesEvidence) -> Classification:
         )
     if e.n_samples_01 < MIN_ZERO_ONE_SAMPLES:
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"{no_period} and only {e.n_samples_01} samples after {e.n_halvings} halvings "
             f"(the 0-1 test needs {MIN_ZERO_ONE_SAMPLES}).",
             e,
@@ -308,23 +308,23 @@ def decide(evidence: SeriesEvidence) -> Classification:
     if k >= K_CHAOS:
         if e.line_fraction >= PURE_LINE_FRACTION:
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_period}, 0-1 test K = {k:.2f} says chaotic but {e.line_fraction:.4f} >= "
                 f"{PURE_LINE_FRACTION} of the power is in {N_LINES} spectral lines.",
                 e,
             )
         if sign in ("negative", "zero"):
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_period}, 0-1 test K = {k:.2f} says chaotic but {lam} is not above "
                 f"{threshold}.",
                 e,
             )
-        return _result("chaotic", f"{no_period}, 0-1 test K = {k:.2f} >= {K_CHAOS}.", e)
+        return _result(CHAOTIC, f"{no_period}, 0-1 test K = {k:.2f} >= {K_CHAOS}.", e)
     if k <= K_REGULAR:
         if e.line_fraction < QUASI_PERIODIC_LINE_FRACTION:
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_period}, 0-1 test K = {k:.2f} says regular but only "
                 f"{e.line_fraction:.2f} < {QUASI_PERIODIC_LINE_FRACTION} of the power is in "
                 "spectral lines.",
@@ -332,7 +332,7 @@ def decide(evidence: SeriesEvidence) -> Classification:
             )
         if _one_harmonic_family(e):
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_period}, 0-1 test K = {k:.2f} says regular, but all {e.n_harmonic_lines} "
                 f"spectral line(s) are harmonics of one fundamental "
                 f"({e.fundamental_frequency:.6g}): one period plus a structured residual "
@@ -341,19 +341,19 @@ def decide(evidence: SeriesEvidence) -> Classification:
             )
         if sign in ("positive", "negative"):
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_period}, 0-1 test K = {k:.2f} says quasi-periodic but {lam} is "
                 f"{'above' if sign == 'positive' else 'below'} ±{threshold}.",
                 e,
             )
         return _result(
-            "quasi-periodic",
+            QUASI_PERIODIC,
             f"{no_period}, 0-1 test K = {k:.2f} <= {K_REGULAR}, {e.line_fraction:.3f} of the "
             "power in spectral lines.",
             e,
         )
     return _result(
-        "unresolved", f"{no_period} and the 0-1 test is inconclusive (K = {k:.2f}).", e
+        UNRESOLVED, f"{no_period} and the 0-1 test is inconclusive (K = {k:.2f}).", e
     )
 
 
@@ -389,13 +389,13 @@ def decide_model(evidence: ModelEvidence) -> Classification:
         )
         if sign == "positive":
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{where}, but {lam} is above 0 (|λ₁| > {small}): the evidence disagrees.",
                 s, e,
                 period=period_time, period_points=e.section_period, period_source="section",
             )
         return _result(
-            "periodic",
+            PERIODIC,
             f"periodic, period {_cycles_word(e.section_period)}, |μ_max| = {mu}{stability}, "
             f"{lam}.",
             s, e, period=period_time, period_points=e.section_period, period_source="section",
@@ -405,7 +405,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     if e.n_section_points < 2:
         if not math.isfinite(e.forcing_period):
             if s is None:
-                return _result("unresolved", f"unforced and no series given; {lam}.", e)
+                return _result(UNRESOLVED, f"unforced and no series given; {lam}.", e)
             data = decide(
                 _with_lyapunov(s, e.lyapunov_exponent, e.lyapunov_ci_halfwidth,
                                e.lyapunov_threshold)
@@ -416,7 +416,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
             )
         needed = _cycles_from_exponent(e.lyapunov_exponent, e.forcing_period, sign)
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"transient: the first gait cycle, {lam}; run solver.cycles={needed} for a "
             "verdict.",
             s, e, cycles_needed=needed,
@@ -432,7 +432,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
             remaining = math.ceil(math.log(e.section_offset) / -math.log(e.section_contraction))
         needed = e.n_cycles + remaining + SECTION_WINDOW
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"transient: {_cycles_word(e.n_cycles)}, converging at {lam} (contraction "
             f"{e.section_contraction:.2g} per cycle, last step {e.section_offset:.3g} "
             f"tolerances); run solver.cycles >= {needed} for a converged verdict.",
@@ -445,10 +445,10 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     if sign == "positive":
         if k >= K_CHAOS:
             return _result(
-                "chaotic", f"chaotic: {lam} > 0, {no_repeat}, {k_text} >= {K_CHAOS}.", s, e
+                CHAOTIC, f"chaotic: {lam} > 0, {no_repeat}, {k_text} >= {K_CHAOS}.", s, e
             )
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"{lam} > 0 and {no_repeat}, but {k_text} is not >= {K_CHAOS}.",
             s, e,
         )
@@ -456,7 +456,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     if sign == "zero":
         if math.isfinite(e.section_contraction):
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_repeat} but it contracts ({e.section_contraction:.2g} per cycle) while "
                 f"{lam} is compatible with 0: a slow transient or a weak exponent; run more "
                 f"than {_cycles_word(e.n_cycles)}.",
@@ -466,7 +466,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
         one_family = s is not None and _one_harmonic_family(s)
         if k <= K_REGULAR and lines >= QUASI_PERIODIC_LINE_FRACTION and one_family:
             return _result(
-                "unresolved",
+                UNRESOLVED,
                 f"{no_repeat} and {lam} is compatible with 0, {k_text} says regular, but all "
                 f"{s.n_harmonic_lines} spectral line(s) are harmonics of one fundamental: not "
                 "two frequencies.",
@@ -474,13 +474,13 @@ def decide_model(evidence: ModelEvidence) -> Classification:
             )
         if k <= K_REGULAR and lines >= QUASI_PERIODIC_LINE_FRACTION:
             return _result(
-                "quasi-periodic",
+                QUASI_PERIODIC,
                 f"quasi-periodic: {no_repeat}, {lam} (|λ₁| <= {small} or the interval "
                 f"includes 0), {k_text} <= {K_REGULAR}, {lines:.3f} of the power in lines.",
                 s, e,
             )
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"{no_repeat} and {lam} is compatible with 0, but {k_text} (quasi-periodic needs "
             f"<= {K_REGULAR}) and {_num(lines)} of the power in lines (needs >= "
             f"{QUASI_PERIODIC_LINE_FRACTION}).",
@@ -489,7 +489,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     # 6. Anything else: say what disagrees.
     if sign == "negative":
         return _result(
-            "unresolved",
+            UNRESOLVED,
             f"{lam} says the motion settles, but {no_repeat} and its differences do not "
             f"contract geometrically; run more than {_cycles_word(e.n_cycles)}.",
             s, e,
@@ -497,7 +497,7 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     missing = "no class rests on λ₁ without its interval" if sign == "no interval" else (
         "the section alone cannot tell chaos from quasi-periodicity"
     )
-    return _result("unresolved", f"{lam}, {no_repeat}, {k_text}: {missing}.", s, e)
+    return _result(UNRESOLVED, f"{lam}, {no_repeat}, {k_text}: {missing}.", s, e)
 
 
 def model_reads_lines(evidence: ModelEvidence) -> bool:

@@ -136,10 +136,7 @@ CHANNELS = (
     "omega_z",
 )
 N_CHANNELS = len(CHANNELS)
-UNITS = (
-    "m", "m", "m", "m/s", "m/s", "m/s", "m/s^2", "m/s^2", "m/s^2", "m", "m/s", "N", "N",
-    "m/s", "1", "rad", "1", "N", "N", "rad/s", "rad/s", "rad/s",
-)
+# Units and names of the Dataset variables these become: hipstudy.variables (SPATIAL_CHANNELS).
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")

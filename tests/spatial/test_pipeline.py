@@ -94,11 +94,17 @@ def test_rim_statistics_agree_with_the_time_series(steep):
     assert float(steep["max_contact_polar_angle"]) >= 80.0
     longest = float(steep["rim_contact_duration"])
     assert 0.0 < longest <= rim.sum() / 50_000.0 + 1e-12
-    # λ₁ from the spatial kernel's tangent-linear equations; no Floquet multiplier.
-    assert np.isfinite(float(steep["lyapunov_exponent"]))
-    assert np.isfinite(float(steep["lyapunov_ci_halfwidth"]))
+    # λ₁ from the spatial kernel's tangent-linear equations (one vector: the spectrum is
+    # λ₁ alone), with a batch-means interval over the cycle, is what the classifier read:
+    # its reason quotes the Dataset's numbers. No Floquet multiplier.
+    lam = float(steep["lyapunov_exponent"])
+    halfwidth = float(steep["lyapunov_ci_halfwidth"])
+    assert steep["lyapunov_spectrum"].values.tolist() == [lam]
+    assert halfwidth > 0.0
+    reason = str(steep["classification_reason"].values)
+    assert f"λ₁ = {lam:.3g} ± {halfwidth:.2g} 1/s" in reason
     assert np.isnan(float(steep["floquet_multiplier"]))
-    assert "no Floquet multiplier" in str(steep["classification_reason"].values)
+    assert "no Floquet multiplier" in reason
 
 
 def test_a_study_mixing_the_models_is_refused_before_anything_runs():

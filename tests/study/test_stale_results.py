@@ -141,8 +141,11 @@ def test_resuming_a_store_of_other_code_says_so(grid_store: Path, studies_dir: P
     assert (f"note: {store}: the 3 finished cases kept were computed by other code "
             "(0123456789ab) than this run (") in done.stdout
     assert "rerun with --fresh to compute every case with this code." in done.stdout
-    # The run records its own version, so a rerun under the same code adds no note.
-    assert store_attrs(store)["runs"][-1]["code_version"] not in ("", None)
+    # The run records its own version (this checkout's commit, as the test process reads
+    # it), so a rerun under the same code adds no note.
+    from hipstudy.study.provenance import code_version
+
+    assert store_attrs(store)["runs"][-1]["code_version"] == code_version()
     zarr.open_array(str(store), path="status", mode="r+")[0, 1] = ""
     update_attrs(store, {"runs": [r for r in store_attrs(store)["runs"]
                                   if r.get("code_version") != "0123456789abcdef0123"]})

@@ -148,3 +148,29 @@ def test_walkthrough_has_every_kind(kind: str) -> None:
     if kind == "bash":
         assert any(re.sub(r"\s+#.*$", "", c) == "hipstudy run" for c in found)
         assert all(shlex.split(c, comments=True) for c in found)
+
+
+def _layout_modules(block: str) -> set[str]:
+    """Paths under ``hipstudy/`` the Layout block lists: one entry a line, nested by two
+    spaces; a package's line (``config/``) stands for its ``__init__.py``."""
+    stack: list[str] = []
+    listed = set()
+    for line in block.splitlines():
+        match = re.match(r"^( *)(\S+)", line)
+        if not match or not match.group(2).endswith(("/", ".py")):
+            continue  # a continuation of the line above
+        depth, name = len(match.group(1)) // 2, match.group(2)
+        stack[depth:] = [name]
+        path = "".join(stack)
+        if path.startswith("hipstudy/") and path != "hipstudy/":
+            listed.add(path + "__init__.py" if name.endswith("/") else path)
+    return listed
+
+
+def test_the_layout_lists_every_module_once() -> None:
+    # README "Layout" shows the package as it is: every module, and no module that is gone.
+    (block,) = _blocks(_sections(README.read_text(encoding="utf-8"))["Layout"], "")
+    package = README.parent / "hipstudy"
+    modules = {str(p.relative_to(README.parent)) for p in package.rglob("*.py")}
+    listed = _layout_modules(block)
+    assert sorted(modules - listed) == [] and sorted(listed - modules) == []

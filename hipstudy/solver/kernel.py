@@ -292,10 +292,10 @@ def next_breakpoint(t, knots, period):
 
 
 # Step control shared by the planar and the spatial kernel (:mod:`hipstudy.solver.
-# spatial_kernel`): these helpers and :func:`begin_attempt`, :func:`judge_step`,
-# :func:`finish_tangent_step` and :func:`next_step` below. Inlined at numba-IR level; the
-# arithmetic is written exactly as it stood in both kernels, so the steps (and the C
-# mirror) stay bit-identical.
+# spatial_kernel`): these helpers and :func:`begin_attempt`, :func:`judge_error`,
+# :func:`judge_contact`, :func:`finish_tangent_step` and :func:`next_step` below. Inlined
+# at numba-IR level; the arithmetic is written exactly as it stood in both kernels, so the
+# steps (and the C mirror) stay bit-identical.
 ERROR_EXPONENT_5_4 = -0.2
 """-1/5: the controller exponent of a 5(4) pair (:attr:`Tableau.error_exponent` of both
 supported tableaux, rkf45 and dopri54, is -1/order = -1/5, which rounds to -0.2); the
@@ -595,47 +595,61 @@ def begin_attempt(t, h, t_end, attempts, step_budget, breakpoints, breakpoint_pe
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def judge_step(err, t, h, t_stop, lands, old_delta, new_delta, impact_v, min_step, onset_tol,
-               max_penetration, exponent, tab_e, tangent, tangent_stages, control, counters):
-    """Accept or reject a step of ``h`` [s] from ``t`` [s] from its error ratio and its
-    penetrations.
+def judge_error(err, h, exponent, min_step, tab_e, tangent, tangent_stages, control,
+                counters):
+    """Accept or reject a step of ``h`` [s] by its embedded error.
 
-    ``err`` is the state's embedded error over its tolerance; with tangent vectors their
-    error (:func:`_tangent_error`, tolerance ``control[T_RTOL]``) counts too. A non-finite
-    error shrinks the step by :data:`NONFINITE_FACTOR`, an error above 1 by
-    :func:`step_factor`, and a step that enters contact (``impact_v`` = 0) deeper than
-    ``onset_tol`` [m] is retried by :func:`onset_retry_factor`; each of these counts a
-    rejection in ``counters``. ``old_delta``, ``new_delta`` [m] are the penetrations at the
-    step's start and end, ``min_step`` [s] the step below which a non-finite error ends the
-    call, ``max_penetration`` [m] the divergence bound, ``exponent`` the controller's;
-    ``t_stop``, ``lands`` as :func:`begin_attempt` returned them.
+    ``err`` is the state's error over its tolerance; with tangent vectors their error
+    (:func:`_tangent_error`, tolerance ``control[T_RTOL]``) counts too. A non-finite error
+    shrinks the step by :data:`NONFINITE_FACTOR` (or ends the call at ``min_step`` [s]), an
+    error above 1 by :func:`step_factor` with the controller's ``exponent``; a rejection
+    is counted in ``counters``.
 
     Returns
     -------
     tuple
-        ``(verdict, err, h, t_new)``: :data:`ATTEMPT_GO` (accepted; ``err`` the combined
-        error ratio, ``t_new`` the step's end: ``t_stop`` exactly if it lands there),
-        :data:`ATTEMPT_RETRY` (rejected; ``h`` the shorter step), ``STATUS_NONFINITE``
-        (non-finite at the minimum step) or ``STATUS_DIVERGED``.
+        ``(verdict, err, h)``: :data:`ATTEMPT_GO` (``err`` the combined error ratio),
+        :data:`ATTEMPT_RETRY` (``h`` the shorter step) or ``STATUS_NONFINITE``.
     """
     if tangent.shape[0] > 0:
         err = max(err, _tangent_error(h, tab_e, tangent, tangent_stages, control,
                                       control[T_RTOL]))
     if not math.isfinite(err):
         if h <= min_step:
-            return STATUS_NONFINITE, err, h, t
+            return STATUS_NONFINITE, err, h
         counters[C_REJECTED] += 1
-        return ATTEMPT_RETRY, err, h * NONFINITE_FACTOR, t
+        return ATTEMPT_RETRY, err, h * NONFINITE_FACTOR
     if err > 1.0:
         counters[C_REJECTED] += 1
-        return ATTEMPT_RETRY, err, h * step_factor(err, exponent), t
+        return ATTEMPT_RETRY, err, h * step_factor(err, exponent)
+    return ATTEMPT_GO, err, h
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def judge_contact(t, h, t_stop, lands, old_delta, new_delta, impact_v, onset_tol, counters,
+                  max_penetration):
+    """Accept or reject a step of ``h`` [s] from ``t`` [s] (error accepted) by its
+    penetrations ``old_delta`` at the start, ``new_delta`` at the end [m].
+
+    A step that enters contact (``impact_v`` = 0) deeper than ``onset_tol`` [m] is retried
+    by :func:`onset_retry_factor` (a rejection, counted in ``counters``); one that ends
+    deeper than ``max_penetration`` [m] has diverged. ``t_stop``, ``lands`` as
+    :func:`begin_attempt` returned them.
+
+    Returns
+    -------
+    tuple
+        ``(verdict, h, t_new)``: :data:`ATTEMPT_GO` (accepted; ``t_new`` the step's end,
+        ``t_stop`` exactly if it lands there), :data:`ATTEMPT_RETRY` (``h`` the shorter step)
+        or ``STATUS_DIVERGED``.
+    """
     if impact_v == 0.0 and new_delta > onset_tol:
         # Entered contact too deep: retry shorter, aiming at half the tolerance.
         counters[C_REJECTED] += 1
-        return ATTEMPT_RETRY, err, h * onset_retry_factor(old_delta, new_delta, onset_tol), t
+        return ATTEMPT_RETRY, h * onset_retry_factor(old_delta, new_delta, onset_tol), t
     if new_delta > max_penetration:
-        return STATUS_DIVERGED, err, h, t
-    return ATTEMPT_GO, err, h, t_stop if lands else t + h
+        return STATUS_DIVERGED, h, t
+    return ATTEMPT_GO, h, t_stop if lands else t + h
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -821,12 +835,16 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             abs(evx) / (atol_v + rtol * max(abs(vx), abs(vx_new))),
             abs(evy) / (atol_v + rtol * max(abs(vy), abs(vy_new))),
         )
+        status, err, h = judge_error(err, h, p[P_ERROR_EXPONENT], p[P_MIN_STEP], tab_e, tangent,
+                                     tangent_stages, control, counters)
+        if status == ATTEMPT_RETRY:
+            continue
+        if status != ATTEMPT_GO:
+            break
         new_delta = math.sqrt(x_new * x_new + y_new * y_new) - clearance
         old_delta = math.sqrt(x * x + y * y) - clearance
-        status, err, h, t_new = judge_step(
-            err, t, h, t_stop, lands, old_delta, new_delta, impact_v, p[P_MIN_STEP],
-            p[P_ONSET_TOL], clearance, error_exponent, tab_e, tangent, tangent_stages, control,
-            counters)
+        status, h, t_new = judge_contact(t, h, t_stop, lands, old_delta, new_delta, impact_v,
+                                         p[P_ONSET_TOL], counters, clearance)
         if status == ATTEMPT_RETRY:
             continue
         if status != ATTEMPT_GO:

@@ -3,10 +3,10 @@ head centre's three translations, e and ė in the pelvis frame.
 
 It follows the planar kernel (:mod:`hipstudy.solver.kernel`) step for step, with the same
 choices and for the same reasons, and calls its step control (``begin_attempt``,
-``judge_step``, ``next_step``, the tangent-vector arithmetic) rather than repeating it:
-compiled ``njit(nogil=True, cache=True)``, no allocation (the caller owns state, counters,
-stage, work and output arrays), resumable with a step budget so the Python driver checks
-the wall clock between calls; contact-onset rejection
+``judge_error``, ``judge_contact``, ``next_step``, the tangent-vector arithmetic) rather
+than repeating it: compiled ``njit(nogil=True, cache=True)``, no allocation (the caller
+owns state, counters, stage, work and output arrays), resumable with a step budget so the
+Python driver checks the wall clock between calls; contact-onset rejection
 (a step entering contact deeper than ``onset_tolerance_m`` is retried shorter, the onset
 rate δ̇⁻ taken at δ = 0 with δ̇² linear in δ across the step, then held for the episode);
 steps land on breakpoints (the load profile's knots and the microseparation window's ramp
@@ -66,7 +66,8 @@ from hipstudy.solver.kernel import (  # noqa: F401 (re-exported: sk.C_*, sk.STAT
     begin_attempt,
     finish_tangent_step,
     forget_impact_rate,
-    judge_step,
+    judge_contact,
+    judge_error,
     next_step,
     onset_rate_at_contact,
     trial_impact_rate,
@@ -521,12 +522,16 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         for i in range(6):
             atol = atol_q if i < 3 else atol_v
             err = max(err, abs(err_y[i]) / (atol + rtol * max(abs(y[i]), abs(new_y[i]))))
+        status, err, h = judge_error(err, h, ERROR_EXPONENT_5_4, p[P_MIN_STEP], tab_e, tangent,
+                                     tangent_stages, control, counters)
+        if status == ATTEMPT_RETRY:
+            continue
+        if status != ATTEMPT_GO:
+            break
         new_delta, onset_rate = penetration(new_y, p)
         old_delta, old_rate = penetration(y, p)
-        status, err, h, t_new = judge_step(
-            err, t, h, t_stop, lands, old_delta, new_delta, impact_v, p[P_MIN_STEP],
-            p[P_ONSET_TOL], p[P_MAX_PENETRATION], ERROR_EXPONENT_5_4, tab_e, tangent,
-            tangent_stages, control, counters)
+        status, h, t_new = judge_contact(t, h, t_stop, lands, old_delta, new_delta, impact_v,
+                                         p[P_ONSET_TOL], counters, p[P_MAX_PENETRATION])
         if status == ATTEMPT_RETRY:
             continue
         if status != ATTEMPT_GO:

@@ -94,17 +94,23 @@ def test_rim_statistics_agree_with_the_time_series(steep):
     assert float(steep["max_contact_polar_angle"]) >= 80.0
     longest = float(steep["rim_contact_duration"])
     assert 0.0 < longest <= rim.sum() / 50_000.0 + 1e-12
-    # λ₁ and the Floquet multiplier of the (one) cycle from the spatial kernel's
-    # tangent-linear equations (tests/spatial/test_floquet.py checks their values), written
-    # as in a planar Dataset: ln|μ_max|/T and the p = 1 entry are the same number.
-    assert np.isfinite(float(steep["lyapunov_exponent"]))
-    assert np.isfinite(float(steep["lyapunov_ci_halfwidth"]))
+    # λ₁ (one vector: the spectrum is λ₁ alone) and the Floquet multiplier of the (one)
+    # cycle from the spatial kernel's tangent-linear equations (tests/spatial/
+    # test_floquet.py checks their values), written as in a planar Dataset, and what the
+    # classifier read: its reason quotes the Dataset's λ₁ ± interval; ln|μ_max|/T and the
+    # p = 1 entry are the same number.
+    lam = float(steep["lyapunov_exponent"])
+    halfwidth = float(steep["lyapunov_ci_halfwidth"])
+    assert steep["lyapunov_spectrum"].values.tolist() == [lam]
+    assert halfwidth > 0.0
+    reason = str(steep["classification_reason"].values)
+    assert f"λ₁ = {lam:.3g} ± {halfwidth:.2g} 1/s" in reason
     mu = float(steep["floquet_multiplier"])
     assert mu > 0.0
     assert float(steep["floquet_exponent"]) == pytest.approx(
         np.log(mu) / steep.attrs["gait_period_s"], rel=1e-12)
     assert steep["floquet_multiplier_of_period"].values.tolist() == [mu]
-    assert "Floquet" not in str(steep["classification_reason"].values)
+    assert "Floquet" not in reason
 
 
 def test_a_study_mixing_the_models_is_refused_before_anything_runs():

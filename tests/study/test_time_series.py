@@ -40,8 +40,8 @@ def test_decimated_and_no_time_series_keep_the_scalars(grid_store, tmp_path, stu
         assert "No time series in this store (study.time_series=none)" in text
         assert not case_figures and list((out / "figures").glob("*.png"))
         return
-    # 5 ms cases at 10 kHz keep 51 samples (t = 0 ... 5 ms): too few for a case figure, and said so (the
-    # report used to claim the cases had failed before producing samples).
+    # 5 ms cases at 10 kHz keep 51 samples (t = 0 ... 5 ms): too few for a case figure,
+    # and said so (the report used to claim the cases had failed before producing samples).
     assert not case_figures
     assert "Only 51 samples stored for this case (at 10000 Hz)" in text
     assert "failed before producing samples" not in text

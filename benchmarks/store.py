@@ -7,7 +7,8 @@ through what a run does: the worker's :func:`~hipstudy.study.store.write_series`
 ``series`` chunk, and its record) and the driver's
 :class:`~hipstudy.study.store.CaseWriter` (gathered, flushed in batches). Then it times
 the readers: ``open_study``, ``cases_frame``, and the CLI's ``hipstudy query --where ...
---format csv`` and ``hipstudy status`` as subprocesses (interpreter start included), and
+--format csv``, ``hipstudy status`` and ``hipstudy report`` (its tables and comparison
+plots over every case) as subprocesses (interpreter start included), and
 reports files and bytes per case and the process's peak resident memory, and how much
 it grew while writing every case (the driver's buffer and chunk cache plus the synthetic
 worker, one process: flat if the driver's memory does not grow with the grid).
@@ -17,6 +18,7 @@ Usage::
     python benchmarks/store.py                                  # 1,000 and 10,000 cases
     python benchmarks/store.py --cases 100000 --duration-s 0.005
     python benchmarks/store.py --cases 1000 --time-series none --json
+    python benchmarks/store.py --cases 1000000 --time-series none --duration-s 0.005
 """
 
 from __future__ import annotations
@@ -154,6 +156,7 @@ def measure(path: Path, built: dict) -> dict:
     return {**built, "open_study_s": open_s, "cases_frame_s": frame_s,
             "query_cli_s": _cli(["query", str(path), "--where", WHERE, "--format", "csv"]),
             "status_cli_s": _cli(["status", str(path)]),
+            "report_cli_s": _cli(["report", str(path), "--out", str(path.parent / "report")]),
             "files_per_case": len(files) / n,
             "kb_per_case": sum(p.stat().st_size for p in files) / n / 1e3,
             "rows": len(frame)}
@@ -163,6 +166,7 @@ COLUMNS = [("cases", "{:d}"), ("series_samples", "{:d}"), ("build_s", "{:.1f}"),
            ("worker_write_ms_per_case", "{:.2f}"), ("driver_write_ms_per_case", "{:.3f}"),
            ("peak_rss_mb", "{:.0f}"), ("rss_growth_mb", "{:.0f}"), ("open_study_s", "{:.2f}"),
            ("cases_frame_s", "{:.2f}"), ("query_cli_s", "{:.2f}"), ("status_cli_s", "{:.2f}"),
+           ("report_cli_s", "{:.1f}"),
            ("files_per_case", "{:.3f}"), ("kb_per_case", "{:.1f}")]
 
 

@@ -296,10 +296,6 @@ def next_breakpoint(t, knots, period):
 # :func:`judge_contact`, :func:`finish_tangent_step` and :func:`next_step` below. Inlined
 # at numba-IR level; the arithmetic is written exactly as it stood in both kernels, so the
 # steps (and the C mirror) stay bit-identical.
-ERROR_EXPONENT_5_4 = -0.2
-"""-1/5: the controller exponent of a 5(4) pair (:attr:`Tableau.error_exponent` of both
-supported tableaux, rkf45 and dopri54, is -1/order = -1/5, which rounds to -0.2); the
-spatial kernel, which has no exponent parameter, uses it."""
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")

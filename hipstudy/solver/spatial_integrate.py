@@ -56,9 +56,11 @@ class SpatialIntegration(FloquetRun):
         return self.samples[:, sk.CHANNELS.index(name)]
 
 
-def kernel_parameters(case: SpatialCase) -> np.ndarray:
-    """The spatial kernel's parameter vector for ``case``."""
+def kernel_parameters(case: SpatialCase, tableau: Tableau = RKF45) -> np.ndarray:
+    """The spatial kernel's parameter vector for ``case`` integrated with ``tableau``
+    (its controller exponent)."""
     p = shared_parameters(sk, case)
+    p[sk.P_ERROR_EXPONENT] = tableau.error_exponent
     pole = case.pole
     p[sk.P_STIFFNESS_CAP] = case.stiffness_cap
     p[sk.P_STIFFNESS_RIM] = case.stiffness_rim
@@ -110,7 +112,7 @@ class SpatialStepper(KernelStepper):
     def __init__(self, case: SpatialCase, n_samples: int, tableau: Tableau = RKF45,
                  n_tangent: int = 0):
         super().__init__(case, n_samples, tableau, n_tangent, sk.N_CHANNELS, sk.N_TANGENT)
-        self.params = kernel_parameters(case)
+        self.params = kernel_parameters(case, tableau)
         self.rotations = np.ascontiguousarray(case.rotations_rad, dtype=float)
         self.breakpoints = breakpoints(case)
         self.stages = np.zeros((tableau.stages, 6))

@@ -49,7 +49,6 @@ from hipstudy.solver.kernel import (  # noqa: F401 (re-exported: sk.C_*, sk.STAT
     C_REJECTED,
     C_RHS,
     C_STARTED,
-    ERROR_EXPONENT_5_4,
     FIRST_STEP_S,
     N_COUNTERS,
     SAMPLE_TOL_S,
@@ -111,7 +110,8 @@ P_SEPARATION_ON = 33
 P_SEPARATION_OFF = 34
 P_SEPARATION_RAMP = 35
 P_BREAKPOINT_PERIOD = 36  # 0: the breakpoints do not repeat
-N_PARAMS = 37
+P_ERROR_EXPONENT = 37  # step-size exponent of the error estimate: Tableau.error_exponent
+N_PARAMS = 38
 
 # Indices into the float64 integrator state (resumable between calls).
 S_TIME = 0  # as the planar kernel's (the shared driver reads it)
@@ -522,7 +522,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         for i in range(6):
             atol = atol_q if i < 3 else atol_v
             err = max(err, abs(err_y[i]) / (atol + rtol * max(abs(y[i]), abs(new_y[i]))))
-        status, err, h = judge_error(err, h, ERROR_EXPONENT_5_4, p[P_MIN_STEP], tab_e, tangent,
+        status, err, h = judge_error(err, h, p[P_ERROR_EXPONENT], p[P_MIN_STEP], tab_e, tangent,
                                      tangent_stages, control, counters)
         if status == ATTEMPT_RETRY:
             continue
@@ -580,7 +580,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, load_period, omega_sin
         acc[1] = nay
         acc[2] = naz
         counters[C_ACCEPTED] += 1
-        h = next_step(h, err, ERROR_EXPONENT_5_4, lands, h_natural)
+        h = next_step(h, err, p[P_ERROR_EXPONENT], lands, h_natural)
     state[S_TIME] = t
     state[S_STEP] = h
     state[S_IMPACT_V] = impact_v

@@ -60,6 +60,13 @@ def test_error_exponent_is_that_of_the_fourth_order_estimate(tableau):
     # the exponent the kernel had as a literal -0.2 before it was derived (issue #14).
     assert tableau.error_exponent == -0.2
     assert kernel_parameters_exponent(tableau) == -0.2
+    # The spatial kernel reads it from its parameter vector too (it was a named -0.2).
+    from hipstudy.config.spatial_case import spatial_case
+    from hipstudy.solver import spatial_kernel as sk
+    from hipstudy.solver.spatial_integrate import kernel_parameters
+
+    p = kernel_parameters(spatial_case(duration_s=0.01), tableau)
+    assert p[sk.P_ERROR_EXPONENT] == tableau.error_exponent
 
 
 def kernel_parameters_exponent(tableau) -> float:

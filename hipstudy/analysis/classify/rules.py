@@ -508,13 +508,10 @@ def model_reads_lines(evidence: ModelEvidence) -> bool:
     contracts while λ₁ is compatible with 0) and an unforced gait without a section (the
     data-only rules). ``evidence.series`` is not looked at.
     """
-    e = evidence
-    if e.section_period:
-        return False
-    if e.n_section_points < 2:
-        return not math.isfinite(e.forcing_period)
-    sign = lyapunov_sign(e.lyapunov_exponent, e.lyapunov_ci_halfwidth, e.lyapunov_threshold)
-    return sign == "zero" and not math.isfinite(e.section_contraction)
+    sign = _section_verdict_or_lyapunov_sign(evidence)
+    if isinstance(sign, bool):
+        return sign
+    return sign == "zero" and not math.isfinite(evidence.section_contraction)
 
 
 def model_reads_zero_one(evidence: ModelEvidence) -> bool:
@@ -526,15 +523,24 @@ def model_reads_zero_one(evidence: ModelEvidence) -> bool:
     (rule 4, rule 5 without contraction, rule 6 without a usable λ₁, and an unforced gait
     decided from its series). ``evidence.series`` is not looked at.
     """
-    e = evidence
+    sign = _section_verdict_or_lyapunov_sign(evidence)
+    if isinstance(sign, bool):
+        return sign
+    if sign == "negative":
+        return False
+    return not (sign == "zero" and math.isfinite(evidence.section_contraction))
+
+
+def _section_verdict_or_lyapunov_sign(e: ModelEvidence) -> bool | str:
+    """What :func:`model_reads_lines` and :func:`model_reads_zero_one` share: False after a
+    repeating section (rule 1 reads no series), without a section whether the gait is
+    unforced (the data-only rules read everything), else the λ₁ sign the later rules
+    branch on."""
     if e.section_period:
         return False
     if e.n_section_points < 2:
         return not math.isfinite(e.forcing_period)
-    sign = lyapunov_sign(e.lyapunov_exponent, e.lyapunov_ci_halfwidth, e.lyapunov_threshold)
-    if sign == "negative":
-        return False
-    return not (sign == "zero" and math.isfinite(e.section_contraction))
+    return lyapunov_sign(e.lyapunov_exponent, e.lyapunov_ci_halfwidth, e.lyapunov_threshold)
 
 
 def _one_harmonic_family(s: SeriesEvidence) -> bool:

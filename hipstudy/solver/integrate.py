@@ -505,6 +505,12 @@ def tangent_results(stepper: KernelStepper, lyapunov: LyapunovSettings | None,
     )
 
 
+def empty_section(n_cycles: int, n_state: int) -> tuple[np.ndarray, np.ndarray]:
+    """A stroboscopic section's times [s] and states of ``n_cycles`` rows and ``n_state``
+    components, all NaN until the driver fills them (both drivers)."""
+    return np.full(n_cycles, np.nan), np.full((n_cycles, n_state), np.nan)
+
+
 class Monodromy:
     """The tangent maps of the last gait cycles of a run of either model (Floquet).
 
@@ -589,8 +595,7 @@ def integrate(case: Case, tableau: Tableau = RKF45,
     stepper = Stepper(case, n_samples, tableau, n_tangent=monodromy.n_tangent)
     transient, edges = start_lyapunov(stepper, case, lyapunov, cycle_times)
     deadline = time.perf_counter() + case.wall_time_limit_s
-    section = np.full((section_cycles, 4), np.nan)
-    section_times = np.full(section_cycles, np.nan)
+    section_times, section = empty_section(section_cycles, 4)
     ok = True
     for n, t_stop in enumerate(np.append(cycle_times, case.duration_s)):
         cycles_left = cycle_times.size - n  # cycles from here to the last whole cycle

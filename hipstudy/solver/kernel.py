@@ -831,7 +831,7 @@ def advance(t_end, step_budget, p, knots, values, slopes, period, omega_sine,
             abs(evx) / (atol_v + rtol * max(abs(vx), abs(vx_new))),
             abs(evy) / (atol_v + rtol * max(abs(vy), abs(vy_new))),
         )
-        status, err, h = judge_error(err, h, p[P_ERROR_EXPONENT], p[P_MIN_STEP], tab_e, tangent,
+        status, err, h = judge_error(err, h, error_exponent, p[P_MIN_STEP], tab_e, tangent,
                                      tangent_stages, control, counters)
         if status == ATTEMPT_RETRY:
             continue

@@ -17,6 +17,7 @@ from hipstudy.solver.integrate import (
     KernelStepper,
     LyapunovSettings,
     Monodromy,
+    empty_section,
     run_fields,
     shared_parameters,
     start_lyapunov,
@@ -165,8 +166,7 @@ def integrate_spatial(case: SpatialCase, tableau: Tableau = RKF45,
     stepper = SpatialStepper(case, case.n_samples, tableau, n_tangent=monodromy.n_tangent)
     transient, edges = start_lyapunov(stepper, case, lyapunov, cycle_times)
     deadline = time.perf_counter() + case.wall_time_limit_s
-    section = np.full((section_cycles, 6), np.nan)
-    section_times = np.full(section_cycles, np.nan)
+    section_times, section = empty_section(section_cycles, 6)
     ok = True
     for n, t_stop in enumerate(np.append(cycle_times, case.duration_s)):
         monodromy.start_cycle(stepper, cycle_times.size - n)

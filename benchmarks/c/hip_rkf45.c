@@ -12,6 +12,7 @@
  */
 #include <math.h>
 #include <stdint.h>
+#include "rkf45_common.h"
 
 enum { P_STIFFNESS, P_MASS, P_HEAD_RADIUS, P_CLEARANCE, P_RESTITUTION, P_IMPACT_FLOOR,
        P_ONSET_TOL, P_FRICTION_LAW, P_MU_STATIC, P_MU_DYNAMIC, P_STRIBECK_V,
@@ -44,13 +45,6 @@ typedef struct {
 typedef struct {
     double ax, ay, delta, delta_rate, fn, ft, mu, vt, fx, fy, omega;
 } Rhs;
-
-/* Python's float modulo (result has the sign of the divisor). */
-static inline double py_mod(double a, double b) {
-    double r = fmod(a, b);
-    if (r != 0.0 && ((r < 0.0) != (b < 0.0))) r += b;
-    return r;
-}
 
 static inline void profile_at(const Model *m, double t, double *fx, double *fy, double *om) {
     const double *k = m->knots;
@@ -85,15 +79,6 @@ static inline void profile_at(const Model *m, double t, double *fx, double *fy, 
           + h11 * d[2 * n + i + 1];
     if (m->omega_sine != 0.0 && m->period > 0.0)
         *om += m->omega_sine * sin(2.0 * M_PI * t / m->period);
-}
-
-static inline double friction_coefficient(double v, int law, double mu_s, double mu_d,
-                                          double v_s, double v_eps) {
-    if (law == 0) return 0.0;
-    double direction = tanh(v / v_eps);
-    if (law == 1) return mu_d * direction;
-    double ratio = v / v_s;
-    return (mu_d + (mu_s - mu_d) * exp(-ratio * ratio)) * direction;
 }
 
 /* always_inline: gcc 12 -O3 kept rhs out of line (four call sites), returning its struct
@@ -160,8 +145,6 @@ static void write_sample(const Model *m, double *row, double ts, double x, doubl
                             o.vt, o.fx, o.fy, o.omega};
     for (int c = 0; c < N_CHANNELS; c++) row[c] = v[c];
 }
-
-#include "rkf45_common.h"
 
 int hip_advance(double t_end, int64_t step_budget, const double *p, const double *knots,
                 int64_t n_knots, const double *values, const double *slopes, double period,

@@ -20,6 +20,7 @@
  */
 #include <math.h>
 #include <stdint.h>
+#include "rkf45_common.h"
 
 enum { P_STIFFNESS_CAP, P_STIFFNESS_RIM, P_MASS, P_HEAD_RADIUS, P_CUP_RADIUS, P_CLEARANCE,
        P_FILLET_RADIUS, P_COS_OPEN, P_SIN_OPEN, P_BLEND_START, P_BLEND_WIDTH, P_POLE_X,
@@ -64,13 +65,6 @@ typedef struct {
 /* Python's max(a, b) and min(a, b) as numba compiles them: b if b > a (b < a) else a. */
 static inline double pmax(double a, double b) { return b > a ? b : a; }
 static inline double pmin(double a, double b) { return b < a ? b : a; }
-
-/* Python's float modulo (result has the sign of the divisor). */
-static inline double py_mod(double a, double b) {
-    double r = fmod(a, b);
-    if (r != 0.0 && ((r < 0.0) != (b < 0.0))) r += b;
-    return r;
-}
 
 /* The load (f_x, f_y) of hipstudy.physics.gait.profile_at (its omega is not used here). */
 static inline void load_at(const Model *m, double t, double *fx, double *fy) {
@@ -149,15 +143,6 @@ static inline double swing_window(double t, double period, double on, double off
     if (phase < on + ramp) return 0.5 - 0.5 * cos(M_PI * (phase - on) / ramp);
     if (phase > off - ramp) return 0.5 - 0.5 * cos(M_PI * (off - phase) / ramp);
     return 1.0;
-}
-
-static inline double friction_coefficient(double v, int law, double mu_s, double mu_d,
-                                          double v_s, double v_eps) {
-    if (law == 0) return 0.0;
-    double direction = tanh(v / v_eps);
-    if (law == 1) return mu_d * direction;
-    double ratio = v / v_s;
-    return (mu_d + (mu_s - mu_d) * exp(-ratio * ratio)) * direction;
 }
 
 /* Penetration, normal, stiffness, blend force, contact polar angle and rim flag of the
@@ -341,8 +326,6 @@ static void write_sample(const Model *m, double *row, double ts, const double *y
                             o.wx, o.wy, o.wz};
     for (int c = 0; c < N_CHANNELS; c++) row[c] = v[c];
 }
-
-#include "rkf45_common.h"
 
 /* Contact penetration delta and its rate n . e_dot at a state (penetration). */
 static inline void penetration(const double *p, const double *y, double *delta,

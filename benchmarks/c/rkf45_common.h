@@ -1,8 +1,27 @@
 /* Shared by the planar and the spatial C versions (hip_rkf45.c, hip_spatial_rkf45.c):
-   the quintic Hermite dense output and the Fehlberg 4(5) tableau, written as the
-   numba kernels have them (hipstudy/solver/kernel.py, tableaux.py). */
+   Python's float modulo, the friction law, the quintic Hermite dense output and the
+   Fehlberg 4(5) tableau, written as the numba kernels have them (hipstudy/solver/kernel.py,
+   hipstudy/physics/friction.py, hipstudy/solver/tableaux.py). */
 #ifndef HIP_RKF45_COMMON_H
 #define HIP_RKF45_COMMON_H
+
+#include <math.h>
+
+/* Python's float modulo (result has the sign of the divisor). */
+static inline double py_mod(double a, double b) {
+    double r = fmod(a, b);
+    if (r != 0.0 && ((r < 0.0) != (b < 0.0))) r += b;
+    return r;
+}
+
+static inline double friction_coefficient(double v, int law, double mu_s, double mu_d,
+                                          double v_s, double v_eps) {
+    if (law == 0) return 0.0;
+    double direction = tanh(v / v_eps);
+    if (law == 1) return mu_d * direction;
+    double ratio = v / v_s;
+    return (mu_d + (mu_s - mu_d) * exp(-ratio * ratio)) * direction;
+}
 
 static inline void hermite5(double s, double h, double q0, double v0, double a0, double q1,
                             double v1, double a1, double *q, double *v) {

@@ -35,8 +35,12 @@ def hipstudy_env(studies: Path | None = None) -> dict:
 
 
 def run_cli(args: list[str], cwd: Path, studies: Path | None = None,
-            timeout: float = 120.0) -> subprocess.CompletedProcess:
-    """Run ``python -m hipstudy.cli ARGS`` and return the finished process."""
+            timeout: float = 300.0) -> subprocess.CompletedProcess:
+    """Run ``python -m hipstudy.cli ARGS`` and return the finished process.
+
+    ``timeout`` [s] only guards against a hang, it asserts no speed: a spatial run that
+    compiles its kernels into a cold numba cache on a loaded 2-core machine took over 120 s.
+    """
     return subprocess.run([sys.executable, "-m", "hipstudy.cli", *args], cwd=cwd,
                           env=hipstudy_env(studies), capture_output=True, text=True,
                           timeout=timeout)

@@ -16,6 +16,7 @@ import ast
 import json
 import re
 from collections import Counter
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -95,7 +96,7 @@ def _parse(text: object) -> dict:
     return _physics(flat_config(loaded)) if isinstance(loaded, dict) else {}
 
 
-def _line_keys(lines: list[str]) -> dict[int, str]:
+def line_keys(lines: list[str]) -> dict[int, str]:
     """Line number → dotted key of each ``key: value`` line of a block-style YAML mapping
     (what OmegaConf writes), from its indentation."""
     keys, stack = {}, []
@@ -116,42 +117,123 @@ def _rows_to_columns(rows: list[dict]) -> dict[str, list]:
     return {k: [row.get(k, np.nan) for row in rows] for k in keys}
 
 
+def _pieces(lines: list[str], varying: list[int]) -> list[str]:
+    """The text of ``lines`` cut at its ``varying`` line numbers (sorted): the texts
+    between them, so a text of that layout is ``pieces[0] + v1 + pieces[1] + ... + v_k +
+    pieces[k]``, each ``v`` one line without its newline."""
+    if not varying:
+        return ["\n".join(lines)]
+    pieces, before = [], -1
+    for number in varying:
+        between = lines[before + 1:number]
+        pieces.append("".join(f"{line}\n" for line in between) if before < 0 else
+                      "\n" + "".join(f"{line}\n" for line in between))
+        before = number
+    pieces.append("".join(f"\n{line}" for line in lines[before + 1:]))
+    return pieces
+
+
+def _line_values(text: str, pieces: list[str]) -> list[str] | None:
+    """The varying lines of ``text`` if it is the reference text of :func:`_pieces` but
+    for those lines (each without its newline), else None."""
+    if not text.startswith(pieces[0]):
+        return None
+    pos, out = len(pieces[0]), []
+    for piece in pieces[1:]:
+        end = text.find("\n", pos)
+        end = len(text) if end < 0 else end
+        out.append(text[pos:end])
+        if not text.startswith(piece, end):
+            return None
+        pos = end + len(piece)
+    return out if pos == len(text) else None
+
+
+def varying_lines(texts: Sequence[str]) -> tuple[list[str], dict[int, list[str]]] | None:
+    """Where texts of one line layout differ: the first text's lines and, for every line
+    number at which some text differs from it, that line of every text.
+
+    Each text is matched against the first one cut at the lines known to vary
+    (:func:`_line_values`: a few ``startswith``/``find`` calls per text, no split), and
+    split only when it differs elsewhere too (then its differing lines join the varying
+    ones and the matching starts over). None if the texts do not all have the first
+    one's number of lines.
+    """
+    lines = texts[0].split("\n")
+    varying: list[int] = []
+    while True:
+        pieces = _pieces(lines, varying)
+        columns: list[list[str]] = [[] for _ in varying]
+        for text in texts:
+            values = _line_values(text, pieces)
+            if values is None:
+                own = text.split("\n")
+                if len(own) != len(lines):
+                    return None
+                varying = sorted(set(varying) | {n for n, (a, b) in
+                                                  enumerate(zip(own, lines, strict=True))
+                                                  if a != b})
+                break
+            for column, value in zip(columns, values, strict=True):
+                column.append(value)
+        else:
+            return lines, dict(zip(varying, columns, strict=True))
+
+
+def _column(value: object, n: int, present: np.ndarray) -> object:
+    """A config column of one ``value`` (NaN where no case), in the dtype pandas infers
+    for the list ``[value, ..., nan, ...]`` (built without that list)."""
+    missing = not present.all()
+    dtype = pd.Series([value, np.nan] if missing else [value]).dtype
+    if dtype.kind not in "fiub" or (missing and not isinstance(value, int | float)):
+        column = np.full(n, np.nan, dtype=object)
+        column[present] = value
+        return column.tolist()
+    column = np.full(n, value, dtype=dtype)
+    if missing:
+        column[~present] = np.nan
+    return column
+
+
 def _config_columns(texts: np.ndarray) -> dict[str, object]:
     """The flat physics config of every case, as columns (NaN where a case has none).
 
     The cases of one study differ in a few lines of one YAML layout (their swept keys), so
-    the first text is parsed once and only the lines that differ are read, each distinct
-    value once: a full YAML parse costs ~1 ms per case, 100 s for 10^5 cases. Texts that
-    do not share one line layout (or differ in anything but ``key: scalar`` lines) are
-    parsed whole.
+    the first text is parsed once and only the lines that differ are read
+    (:func:`varying_lines`), each distinct value once: a full YAML parse costs ~1 ms per
+    case, 100 s for 10^5 cases. Texts that do not share one line layout (or differ in
+    anything but ``key: scalar`` lines) are parsed whole.
     """
     present = np.asarray([bool(t) for t in texts], dtype=bool)
     if not present.any():
         return {}
-    split = [str(t).split("\n") for t in texts[present]]
-    if len({len(lines) for lines in split}) != 1:
+    shown = [str(t) for t in texts[present]]
+    found = varying_lines(shown)
+    if found is None:
         return _rows_to_columns([_parse(t) for t in texts])
-    table = np.asarray(split, dtype=object)
-    differs = np.nonzero((table != table[0]).any(axis=0))[0]
-    base = flat_config(yaml.load(str(texts[present][0]), Loader=YAML_LOADER) or {})  # noqa: S506
-    keys = _line_keys(split[0])
+    first, lines = found
+    base = flat_config(yaml.load(shown[0], Loader=YAML_LOADER) or {})  # noqa: S506
+    keys = line_keys(first)
     varying = {}
-    for number in differs.tolist():
+    for number, values in lines.items():
         key = keys.get(number)
-        prefix = split[0][number].split(":", 1)[0] + ":"
-        distinct = set(table[:, number].tolist())
+        prefix = first[number].split(":", 1)[0] + ":"
+        distinct = set(values)
         if key not in base or not all(v.startswith(prefix) for v in distinct):
             return _rows_to_columns([_parse(t) for t in texts])
         parsed = {v: yaml.load(v[len(prefix):], Loader=YAML_LOADER)  # noqa: S506
                   for v in distinct}
         if any(isinstance(p, dict | list) for p in parsed.values()):
             return _rows_to_columns([_parse(t) for t in texts])
-        varying[key] = [parsed[v] for v in table[:, number].tolist()]
+        varying[key] = [parsed[v] for v in values]
     columns = {}
     for key, value in _physics(base).items():
-        column = np.full(len(texts), np.nan, dtype=object)
-        column[present] = varying.get(key, [value] * int(present.sum()))
-        columns[key] = column.tolist()
+        if key in varying:
+            column = np.full(len(texts), np.nan, dtype=object)
+            column[present] = varying[key]
+            columns[key] = column.tolist()
+        else:
+            columns[key] = _column(value, len(texts), present)
     return columns
 
 
@@ -192,10 +274,9 @@ def cases_frame(ds: xr.Dataset, variables: list[str] | None = None,
                                 + rest)
         values = np.broadcast_to(values, shape + rest).reshape((n_cases, *rest))
         if rest:
-            columns[name] = [[float(v) for v in row if np.isfinite(v)] for row in values]
+            columns[name] = _finite_lists(values)
         elif values.dtype.kind in "OUST":
-            columns[name] = [str(v) if isinstance(v, bytes | np.str_) else v
-                             for v in values.astype(object).tolist()]
+            columns[name] = _texts(values)
         else:
             columns[name] = values
     frame = pd.DataFrame(columns, columns=coords + names)
@@ -204,6 +285,23 @@ def cases_frame(ds: xr.Dataset, variables: list[str] | None = None,
         extra = extra[[c for c in extra.columns if c not in frame.columns]]
         frame = pd.concat([frame[coords], extra, frame[names]], axis=1)
     return frame
+
+
+def _finite_lists(values: np.ndarray) -> list[list[float]]:
+    """Each row of a 2-D array as a list of its finite values (floats), in order."""
+    values = np.asarray(values, dtype=np.float64).reshape(len(values), -1)
+    finite = np.isfinite(values)
+    flat = values[finite].tolist()
+    ends = np.cumsum(finite.sum(axis=1)).tolist()
+    return [flat[start:end] for start, end in zip([0, *ends[:-1]], ends, strict=True)]
+
+
+def _texts(values: np.ndarray) -> list:
+    """A string array as a list of Python objects (bytes and numpy strings as ``str``)."""
+    items = values.astype(object).tolist()
+    if set(map(type, items)) <= {str, float, type(None)}:
+        return items
+    return [str(v) if isinstance(v, bytes | np.str_) else v for v in items]
 
 
 def column_units(ds: xr.Dataset, columns: list[str]) -> dict[str, str]:
@@ -290,6 +388,23 @@ def check_filter(where: str, columns: list[str], option: str) -> None:
                              f"{node.id!r}; columns are {', '.join(columns)}.")
 
 
+def _holds_lists(column: pd.Series) -> bool:
+    """True if a cell of ``column`` is a list (a ``peak`` variable's cells): only object
+    columns can hold one, and pandas' C type inference says which hold only strings or
+    numbers."""
+    if column.dtype != object:
+        return False
+    if pd.api.types.infer_dtype(column, skipna=True) in SCALAR_INFERRED:
+        return False
+    return any(isinstance(v, list) for v in column.tolist())
+
+
+SCALAR_INFERRED = ("string", "empty", "floating", "integer", "mixed-integer-float",
+                   "boolean", "decimal", "bytes")
+"""What :func:`pandas.api.types.infer_dtype` returns for an object column without a list
+(a list makes it ``mixed``)."""
+
+
 def matching(frame: pd.DataFrame, where: str, option: str) -> pd.Index:
     """Index of the rows of ``frame`` for which the filter ``where`` holds.
 
@@ -301,8 +416,7 @@ def matching(frame: pd.DataFrame, where: str, option: str) -> pd.Index:
         The expression is invalid, not data-only, or names an unknown column
         (``option`` names the command-line option in the message).
     """
-    scalars = frame[[c for c in frame.columns
-                     if not frame[c].map(lambda v: isinstance(v, list)).any()]]
+    scalars = frame[[c for c in frame.columns if not _holds_lists(frame[c])]]
     check_filter(where, [str(c) for c in scalars.columns], option)
     try:
         return scalars.query(where, engine="python").index

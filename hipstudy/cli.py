@@ -143,24 +143,22 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_status(args: argparse.Namespace) -> int:
     """``hipstudy status``: counts by status, the failures and the run history."""
     from hipstudy.study.lock import is_locked
-    from hipstudy.study.query import cases_frame, grid_dims, open_study, status_counts
+    from hipstudy.study.status import study_status
 
-    ds = open_study(args.store, variables=["error"])
-    counts = status_counts(ds)
-    dims = grid_dims(ds)
-    shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in dims) or "one case"
-    study = ds.attrs.get("study", {})
+    # Through zarr alone: no xarray, pandas or dask to import (hipstudy.study.status).
+    status = study_status(args.store)
+    shape = " x ".join(f"{d} ({n})" for d, n in status.sizes.items()) or "one case"
+    study = status.attrs.get("study", {})
     print(f"{args.store}: study {study.get('name', '?')}, {shape}")
-    print("  " + ", ".join(f"{k} {v}" for k, v in counts.items()))
-    frame = cases_frame(ds, ["status", "error"], config=False)
-    for _, row in frame[frame.status == "failed"].iterrows():
-        where = ", ".join(f"{d}={row[d]}" for d in dims) or "the case"
-        print(f"  failed: {where}: {row['error']}")
-    prov = ds.attrs.get("provenance", {})
+    print("  " + ", ".join(f"{k} {v}" for k, v in status.counts.items()))
+    for coords, error in status.failed:
+        where = ", ".join(f"{d}={v}" for d, v in coords.items()) or "the case"
+        print(f"  failed: {where}: {error}")
+    prov = status.attrs.get("provenance", {})
     print(f"  created {prov.get('created_at', '?')} on {prov.get('host', '?')} by hipstudy "
           f"{prov.get('hipstudy_version', '?')} ({prov.get('git_commit', '?')})")
     locked = is_locked(args.store)
-    for run in ds.attrs.get("runs", [])[-5:]:
+    for run in status.attrs.get("runs", [])[-5:]:
         state = run.get("state", "?")
         if state == "running" and not locked:
             state = "interrupted (it ended without closing its record, e.g. kill -9)"

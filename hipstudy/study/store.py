@@ -88,9 +88,9 @@ import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 import zarr
 from zarr import AsyncArray
 from zarr.api import asynchronous as za
@@ -103,6 +103,9 @@ from hipstudy.study import objectstore
 from hipstudy.study.objectstore import Location, is_remote, location, zarr_store
 from hipstudy.variables import BOOKKEEPING
 from hipstudy.variables import CASE_WALL_TIME as WALL_TIME_OUTPUT
+
+if TYPE_CHECKING:  # imported where used: `hipstudy status` reads a store without it
+    import xarray as xr
 
 CASE_WALL_TIME = WALL_TIME_OUTPUT.name
 LAYOUT_VERSION = 2
@@ -329,6 +332,7 @@ def scalar_chunks(grid_shape: Sequence[int], per_chunk: int = CASES_PER_CHUNK
 
 def _template(layout: StoreLayout, case_ids: np.ndarray) -> tuple[xr.Dataset, dict]:
     import dask.array as da  # here: a store reader (``hipstudy status``) does not need it
+    import xarray as xr
     grid_dims, grid_shape = layout.grid_dims, layout.grid_shape
     case_chunks = scalar_chunks(grid_shape)
     text_chunks = scalar_chunks(grid_shape, TEXT_CASES_PER_CHUNK)
@@ -920,6 +924,8 @@ def open_study(path: str | Path, mask: bool = True,
     StoreError
         ``path`` is not a hipstudy store.
     """
+    import xarray as xr
+
     path = location(path)
     attrs = store_attrs(path)
     stored = attrs["layout"]["variables"]
@@ -972,6 +978,7 @@ def _series_channels(path: str | Path, grid_dims: tuple[str, ...],
     whatever the number of cases (indexing the dask array instead costs O(cases) per
     channel). Reading a channel decodes each case's whole chunk (every channel)."""
     import dask.array as da
+    import xarray as xr
 
     array = zarr.open_array(zarr_store(path), path=SERIES, mode="r", zarr_format=3)
     data = da.from_zarr(array)

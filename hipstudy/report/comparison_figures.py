@@ -22,6 +22,7 @@ from itertools import combinations
 
 import numpy as np
 import pandas as pd
+from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
@@ -68,6 +69,13 @@ MAX_LABELLED_COLUMNS = 12
 
 MAX_MAP_WIDTH_IN = 11.0
 """Width available to the cells of a class-map row [inch]."""
+
+MAX_MAP_HEIGHT_IN = 8.0
+"""Height available to the cells of a class-map column [inch] (a 100-value row axis was
+a 56-inch figure: 2.3 MB of PNG and 74 s of encoding)."""
+
+MAX_MAP_TICKS = 25
+"""Tick labels per class-map axis; more values get evenly spread ticks."""
 
 CLASS_ORDER = tuple(CLASS_COLOURS)
 
@@ -173,16 +181,19 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
             prefix = f"{study.name}: " if len(studies) > 1 else ""
             others = [a for a in study.axes if a != axis]
             groups = _groups(study.table, others)
-            for g, (group_label, rows) in enumerate(groups):
+            if many:
+                # One collection of every combination's line (NaN: a gap, as in plot):
+                # 10^3 Line2D artists per panel were 36 s of a 10^5-case report.
+                ax.add_collection(LineCollection(
+                    [rows.sort_values(axis)[[axis, column]].to_numpy(float)
+                     for _, rows in groups], colors="0.75", linewidths=0.6, linestyles=style,
+                    label=f"{prefix}each of {len(groups)} combinations"))
+                ax.autoscale_view()
+            for g, (group_label, rows) in enumerate(groups if not many else []):
                 rows = rows.sort_values(axis)
-                if many:
-                    ax.plot(rows[axis], rows[column], color="0.75", lw=0.6, ls=style,
-                            label=f"{prefix}each of {len(groups)} combinations" if g == 0
-                            else None)
-                else:
-                    ax.plot(rows[axis], rows[column], marker="o", ms=4, ls=style,
-                            color=OKABE_ITO[g % len(OKABE_ITO)],
-                            label=(prefix + group_label) or (study.name if prefix else None))
+                ax.plot(rows[axis], rows[column], marker="o", ms=4, ls=style,
+                        color=OKABE_ITO[g % len(OKABE_ITO)],
+                        label=(prefix + group_label) or (study.name if prefix else None))
             if many:
                 median = study.table.groupby(axis)[column].median()
                 ax.plot(median.index, median.values, color="black", lw=2, ls=style,
@@ -266,15 +277,31 @@ def _numeric(values: list) -> bool:
 
 def _class_codes(rows: pd.DataFrame, row_axis: str | None, col_axis: str,
                  row_values: list, col_values: list) -> np.ndarray:
-    """Class index (into :data:`CLASS_ORDER`) per cell; ``missing`` where no case is."""
+    """Class index (into :data:`CLASS_ORDER`) per cell; ``missing`` where no case is.
+
+    Vectorised (one index lookup per axis, one class lookup per distinct label): a
+    10^5-case map was 65 s of row-by-row ``iterrows``."""
     codes = np.full((len(row_values), len(col_values)), CLASS_ORDER.index("missing"))
-    for _, case in rows.iterrows():
-        i = row_values.index(case[row_axis]) if row_axis else 0
-        j = col_values.index(case[col_axis])
-        label = case["response_class"]
-        codes[i, j] = CLASS_ORDER.index(label) if label in CLASS_ORDER else CLASS_ORDER.index(
-            UNRESOLVED)
+    if not len(rows):
+        return codes
+    i = pd.Index(row_values).get_indexer(rows[row_axis]) if row_axis else \
+        np.zeros(len(rows), dtype=int)
+    j = pd.Index(col_values).get_indexer(rows[col_axis])
+    if (i < 0).any() or (j < 0).any():
+        raise ValueError(f"a case's {row_axis or ''}/{col_axis} value is not on the map's axes.")
+    labels = rows["response_class"].tolist()
+    index = {c: CLASS_ORDER.index(c) for c in CLASS_ORDER}
+    codes[i, j] = [index.get(label, index[UNRESOLVED]) if isinstance(label, str) else
+                   index[UNRESOLVED] for label in labels]
     return codes
+
+
+def _ticks(values: list) -> tuple[list[int], list[str]]:
+    """Positions and labels of a map axis' ticks: every value, or at most
+    :data:`MAX_MAP_TICKS` evenly spread ones (first and last included)."""
+    at = range(len(values)) if len(values) <= MAX_MAP_TICKS else \
+        np.unique(np.round(np.linspace(0, len(values) - 1, MAX_MAP_TICKS)).astype(int)).tolist()
+    return list(at), [format_value(values[k]) for k in at]
 
 
 @styled
@@ -314,8 +341,9 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
     row_values = list(dict.fromkeys(sorted(all_rows[row_axis].unique()))) if row_axis else [""]
     cell_in = min(0.9, MAX_MAP_WIDTH_IN / (ncols * max(len(col_values), 3)))
     width_cells = cell_in * max(len(col_values), 3)
+    row_in = min(0.55, MAX_MAP_HEIGHT_IN / (nrows * max(len(row_values), 2)))
     fig = new_figure((width_cells + 1.2) * ncols + 1.6,
-                     (0.55 * max(len(row_values), 2) + 1.3) * nrows)
+                     (row_in * max(len(row_values), 2) + 1.3) * nrows)
     panels = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     for ax, (title, rows, n_groups) in zip(panels, facets, strict=False):
         codes = _class_codes(rows, row_axis, col_axis, row_values, col_values)
@@ -328,10 +356,10 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
                 ax.text(j, i, text,
                         ha="center", va="center", fontsize=7,
                         color="white" if name in (PERIODIC, CHAOTIC, "failed") else "black")
-        ax.set_xticks(range(len(col_values)), [format_value(v) for v in col_values])
+        ax.set_xticks(*_ticks(col_values))
         ax.set_xlabel(axis_label(col_axis, _numeric(col_values)))
         if row_axis:
-            ax.set_yticks(range(len(row_values)), [format_value(v) for v in row_values])
+            ax.set_yticks(*_ticks(row_values))
             ax.set_ylabel(axis_label(row_axis, _numeric(row_values)))
         else:
             ax.set_yticks([0], ["all cases"])

@@ -105,8 +105,23 @@ def format_number(value: object, fmt: str) -> str:
     return MISSING_CELL if not np.isfinite(number) else fmt.format(number)
 
 
+MAX_TABLE_ROWS = 1000
+"""Cases listed in the report's results table (HTML and Markdown); every case is in
+``summary.csv``. A 10^5-case table was 170 s of HTML and 146 s of Markdown to write and a
+page no browser scrolls."""
+
+
+def table_note(table: pd.DataFrame) -> str:
+    """The sentence under a results table cut at :data:`MAX_TABLE_ROWS` ('' if it is not)."""
+    if len(table) <= MAX_TABLE_ROWS:
+        return ""
+    return (f"The first {MAX_TABLE_ROWS} of {len(table)} cases (grid order); every case is "
+            "in summary.csv.")
+
+
 def display_rows(table: pd.DataFrame, axes: list[str]) -> tuple[list[str], list[list[str]]]:
-    """Header and cell texts of the results table, one row per case.
+    """Header and cell texts of the results table, one row per case (the first
+    :data:`MAX_TABLE_ROWS`).
 
     Parameters
     ----------
@@ -120,7 +135,7 @@ def display_rows(table: pd.DataFrame, axes: list[str]) -> tuple[list[str], list[
     shown = _display_columns(table)
     header = lead + [h for h, _ in shown.values()]
     rows = []
-    for _, row in table.iterrows():
+    for _, row in table.head(MAX_TABLE_ROWS).iterrows():
         cells = [format_value(row[a]) for a in lead]
         for column, (_, fmt) in shown.items():
             if column == "peaks":

@@ -22,7 +22,14 @@ from hipstudy.config.identity import NON_PHYSICS_KEYS
 from hipstudy.config.units import MM_TO_M
 from hipstudy.errors import StoreError
 from hipstudy.study.objectstore import exists, location
-from hipstudy.study.query import flat_config, grid_dims, matching, open_study
+from hipstudy.study.query import (
+    flat_config,
+    grid_dims,
+    line_keys,
+    matching,
+    open_study,
+    varying_lines,
+)
 from hipstudy.variables import RESPONSE_CLASSES, RESULT_COLUMNS
 
 REQUIRED_VARIABLES = ("status", "max_penetration", "dominant_frequency")
@@ -318,6 +325,11 @@ def fixed_parameters(ds: xr.Dataset, table: pd.DataFrame, axes: Sequence[str]) -
     out. Reads the per-case resolved configs when the store has them, else the study's.
     """
     stored = table[table["status"] != MISSING]
+    if "config_yaml" in ds.variables:
+        texts = [_text(t) for t in _scalar_values(ds, "config_yaml", axes)[stored.index]]
+        same = _same_config([t for t in texts if t])
+        if same is not None:
+            return _fixed(same, axes)
     configs = []
     for _, row in stored.iterrows():
         case = ds.sel({a: row[a] for a in axes})
@@ -330,6 +342,43 @@ def fixed_parameters(ds: xr.Dataset, table: pd.DataFrame, axes: Sequence[str]) -
         return {}
     first = configs[0]
     same = {k: v for k, v in first.items() if all(c.get(k) == v for c in configs[1:])}
+    return _fixed(same, axes)
+
+
+def _same_config(texts: Sequence[str]) -> dict[str, object] | None:
+    """The flat config keys (lists kept) whose value is the same in every text, as
+    ``fixed_parameters``' case-by-case comparison finds them, from the first text and the
+    lines where the texts differ (:func:`~hipstudy.study.query.varying_lines`; each
+    distinct line parsed once, not 10^5 YAML parses). None where that cannot say: texts
+    of different line layouts, or differing lines that are not ``key: scalar``."""
+    if not texts:
+        return {}
+    found = varying_lines(texts)
+    if found is None:
+        return None
+    lines, columns = found
+    loaded = yaml.safe_load(texts[0])
+    first = flat_config(loaded, lists=True) if isinstance(loaded, dict) else {}
+    keys = line_keys(lines)
+    differ = set()
+    for number, values in columns.items():
+        key = keys.get(number)
+        prefix = lines[number].split(":", 1)[0] + ":"
+        distinct = set(values)
+        if key not in first or not all(v.startswith(prefix) for v in distinct):
+            return None
+        parsed = [yaml.safe_load(v[len(prefix):]) for v in distinct]
+        if any(isinstance(p, dict | list) for p in parsed):
+            return None
+        if any(p != first[key] for p in parsed):
+            differ.add(key)
+    # A value unequal to itself (NaN) is "not the same" as soon as there are two cases.
+    return {k: v for k, v in first.items()
+            if k not in differ and (len(texts) == 1 or v == v)}  # noqa: PLR0124
+
+
+def _fixed(same: dict[str, object], axes: Sequence[str]) -> dict[str, str]:
+    """``same`` config values as :func:`fixed_parameters` shows them."""
     axis_names = set(axes)
     fixed = {}
     for key, value in same.items():

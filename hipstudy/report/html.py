@@ -13,6 +13,7 @@ from hipstudy.report.content import (
     display_rows,
     matched_rows,
     model_summary,
+    table_note,
 )
 
 CSS = """
@@ -97,7 +98,9 @@ def results_table_html(table: pd.DataFrame, axes: list[str]) -> str:
     """The results table (one row per case) as an HTML ``<table>``."""
     header, rows = display_rows(table, axes)
     numeric = {k for k, h in enumerate(header) if h.endswith(NUMERIC_HEADERS)}
-    return f'<div class="scroll">{_table(header, rows, numeric, "results")}</div>'
+    note = table_note(table)
+    return (f'<div class="scroll">{_table(header, rows, numeric, "results")}</div>'
+            + (f'<p class="note">{escape(note)}</p>' if note else ""))
 
 
 FIXED_COLUMNS = 3

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hipstudy.report.content import ReportContent, display_rows, matched_rows, model_summary
+from hipstudy.report.content import (
+    ReportContent,
+    display_rows,
+    matched_rows,
+    model_summary,
+    table_note,
+)
 
 
 def _safe(text: str) -> str:
@@ -46,6 +52,8 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
         if len(content.studies) > 1:
             lines += [f"### {study.name}", ""]
         lines += _table(*display_rows(study.table, study.axes))
+        if table_note(study.table):
+            lines += [table_note(study.table), ""]
     lines += ["## Comparison plots", ""]
     for entry in content.comparisons:
         lines += [f"![{entry.title}]({entry.path})", "", f"*{entry.title}.* {entry.caption}", ""]

@@ -77,6 +77,10 @@ a 56-inch figure: 2.3 MB of PNG and 74 s of encoding)."""
 MAX_MAP_TICKS = 25
 """Tick labels per class-map axis; more values get evenly spread ticks."""
 
+TICK_LABEL_IN = 0.9
+"""Width a spread tick label of a class map's column axis gets [inch] (``16.5045`` at the
+report's tick size, with a gap)."""
+
 CLASS_ORDER = tuple(CLASS_COLOURS)
 
 SHORT_CLASS_NAMES = {PERIODIC: "per.", QUASI_PERIODIC: "q-per.", CHAOTIC: "chaos",
@@ -296,11 +300,12 @@ def _class_codes(rows: pd.DataFrame, row_axis: str | None, col_axis: str,
     return codes
 
 
-def _ticks(values: list) -> tuple[list[int], list[str]]:
-    """Positions and labels of a map axis' ticks: every value, or at most
-    :data:`MAX_MAP_TICKS` evenly spread ones (first and last included)."""
-    at = range(len(values)) if len(values) <= MAX_MAP_TICKS else \
-        np.unique(np.round(np.linspace(0, len(values) - 1, MAX_MAP_TICKS)).astype(int)).tolist()
+def _ticks(values: list, most: int = 0) -> tuple[list[int], list[str]]:
+    """Positions and labels of a map axis' ticks: every value, or at most ``most`` (default
+    :data:`MAX_MAP_TICKS`) evenly spread ones (first and last included)."""
+    most = most or MAX_MAP_TICKS
+    at = range(len(values)) if len(values) <= most else \
+        np.unique(np.round(np.linspace(0, len(values) - 1, most)).astype(int)).tolist()
     return list(at), [format_value(values[k]) for k in at]
 
 
@@ -356,7 +361,8 @@ def class_map_figure(studies: Sequence[StudyTable], axes: tuple[str, ...]) -> Fi
                 ax.text(j, i, text,
                         ha="center", va="center", fontsize=7,
                         color="white" if name in (PERIODIC, CHAOTIC, "failed") else "black")
-        ax.set_xticks(*_ticks(col_values))
+        ax.set_xticks(*_ticks(col_values, max(2, min(MAX_MAP_TICKS,
+                                                     int(width_cells / TICK_LABEL_IN)))))
         ax.set_xlabel(axis_label(col_axis, _numeric(col_values)))
         if row_axis:
             ax.set_yticks(*_ticks(row_values))

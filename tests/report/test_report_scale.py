@@ -12,6 +12,8 @@ from hipstudy.report.comparison_figures import (
     CLASS_ORDER,
     MAX_MAP_HEIGHT_IN,
     MAX_MAP_TICKS,
+    MAX_MAP_WIDTH_IN,
+    TICK_LABEL_IN,
     StudyTable,
     _class_codes,
     class_map_figure,
@@ -60,7 +62,9 @@ def test_a_large_class_map_stays_a_page_tall_with_spread_ticks():
     # Cells at most MAX_MAP_HEIGHT_IN tall in all, plus the 1.3 inch of title and labels.
     assert fig.get_size_inches()[1] <= MAX_MAP_HEIGHT_IN + 1.3 + 1e-9
     ax = fig.axes[0]
-    assert len(ax.get_xticks()) == MAX_MAP_TICKS and len(ax.get_yticks()) == MAX_MAP_TICKS
+    # Column labels at least TICK_LABEL_IN apart over the map's 11 inch (12 of them).
+    assert len(ax.get_xticks()) == int(MAX_MAP_WIDTH_IN / TICK_LABEL_IN)
+    assert len(ax.get_yticks()) == MAX_MAP_TICKS
     assert ax.get_xticklabels()[-1].get_text() == "309"       # the last value is ticked
 
 

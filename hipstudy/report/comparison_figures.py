@@ -22,7 +22,6 @@ from itertools import combinations
 
 import numpy as np
 import pandas as pd
-from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
@@ -186,13 +185,15 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
             others = [a for a in study.axes if a != axis]
             groups = _groups(study.table, others)
             if many:
-                # One collection of every combination's line (NaN: a gap, as in plot):
-                # 10^3 Line2D artists per panel were 36 s of a 10^5-case report.
-                ax.add_collection(LineCollection(
-                    [rows.sort_values(axis)[[axis, column]].to_numpy(float)
-                     for _, rows in groups], colors="0.75", linewidths=0.6, linestyles=style,
-                    label=f"{prefix}each of {len(groups)} combinations"))
-                ax.autoscale_view()
+                # Every combination's line in one Line2D, a NaN row between two (a gap, as
+                # within a line): 10^3 Line2D artists per panel were 36 s of a 10^5-case
+                # report, most of it the legend's search for the best place among them.
+                gap = np.full((1, 2), np.nan)
+                joined = np.concatenate([part for _, rows in groups for part in
+                                         (rows.sort_values(axis)[[axis, column]]
+                                          .to_numpy(float), gap)])
+                ax.plot(joined[:, 0], joined[:, 1], color="0.75", lw=0.6, ls=style,
+                        label=f"{prefix}each of {len(groups)} combinations")
             for g, (group_label, rows) in enumerate(groups if not many else []):
                 rows = rows.sort_values(axis)
                 ax.plot(rows[axis], rows[column], marker="o", ms=4, ls=style,

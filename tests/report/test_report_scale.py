@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from hipstudy.report.comparison_figures import (
     CLASS_ORDER,
@@ -68,14 +69,19 @@ def test_a_large_class_map_stays_a_page_tall_with_spread_ticks():
     assert ax.get_xticklabels()[-1].get_text() == "309"       # the last value is ticked
 
 
-def test_many_combinations_are_one_collection_per_panel():
-    study = StudyTable("s", _table(40, 6), ("cup_radius_mm", "clearance_mm"),
+def test_many_combinations_are_one_line_per_panel():
+    table = _table(40, 6)
+    table.loc[table.index % 2 == 0, "squeak_amplitude_m_s2"] = 0.0   # on a log axis
+    study = StudyTable("s", table, ("cup_radius_mm", "clearance_mm"),
                        ("cup_radius_mm", "clearance_mm"))
     fig = lines_figure([study], "cup_radius_mm")
+    FigureCanvasAgg(fig).draw()
     for ax in fig.axes:
-        (grey,) = ax.collections
-        assert len(grey.get_segments()) == 40        # one line per clearance
-        assert len(ax.lines) == 1                    # and the median
+        grey, median = ax.lines
+        x = grey.get_xdata()
+        # 40 clearances: 6 radii each, a NaN between two (a gap).
+        assert len(x) == 40 * 7 and np.isnan(x[6::7]).all() and np.isfinite(x[:6]).all()
+        assert len(median.get_xdata()) == 6
 
 
 def test_results_table_lists_the_first_rows_and_says_so():

@@ -18,7 +18,8 @@ Usage::
     python benchmarks/store.py                                  # 1,000 and 10,000 cases
     python benchmarks/store.py --cases 100000 --duration-s 0.005
     python benchmarks/store.py --cases 1000 --time-series none --json
-    python benchmarks/store.py --cases 1000000 --time-series none --duration-s 0.005
+    python benchmarks/store.py --cases 1000000 --time-series none --duration-s 0.005 \\
+        --dir /scratch/bench --keep --timeout-s 1800 --json
 """
 
 from __future__ import annotations
@@ -53,6 +54,12 @@ from hipstudy.study.store import (  # noqa: E402
 from hipstudy.study.worker import conform  # noqa: E402
 
 WHERE = "cup_radius_mm >= 20 and status == 'ok'"
+
+
+def _rss_now_mb() -> float:
+    """Resident memory of this process now [MiB] (Linux ``/proc/self/statm``)."""
+    pages = int(Path("/proc/self/statm").read_text().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
 def _one_case(duration_s: float, time_series: str) -> tuple:
@@ -102,8 +109,13 @@ def build(path: Path, n_cases: int, duration_s: float, time_series: str) -> dict
     writer = CaseWriter(path, layout)
     worker_s = 0.0
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    current_before = _rss_now_mb()
+    samples = []
+    every = max(1, int(np.prod(shape)) // 10)
     start = time.perf_counter()
     for flat, index in enumerate(np.ndindex(*shape)):
+        if flat % every == 0 and flat:
+            samples.append((flat, round(_rss_now_mb() - current_before, 1)))
         scale = 1.0 + 1e-6 * flat
         values = {name: (v * scale if v.dtype.kind == "f" else v) for name, v in base.items()}
         case_lines = list(lines)
@@ -130,36 +142,51 @@ def build(path: Path, n_cases: int, duration_s: float, time_series: str) -> dict
     return {"cases": n, "build_s": build_s, "worker_write_ms_per_case": 1e3 * worker_s / n,
             "driver_write_ms_per_case": 1e3 * writer.write_s / n,
             "peak_rss_mb": rss / 2**10, "rss_growth_mb": (rss - rss_before) / 2**10,
+            "rss_now_growth_mb": _rss_now_mb() - current_before, "rss_samples": samples,
             "series_samples": sizes.get("time", 0)}
 
 
-def _cli(args: list[str]) -> float:
+def _cli(args: list[str], timeout_s: float | None = None) -> float:
+    """Wall time of ``hipstudy ARGS`` [s] (interpreter start included); NaN if it ran past
+    ``timeout_s`` (then killed)."""
     env = dict(os.environ, PYTHONPATH=str(REPO))
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "hipstudy", *args], env=env,
-                          capture_output=True, text=True, check=False)
+    try:
+        done = subprocess.run([sys.executable, "-m", "hipstudy", *args], env=env,
+                              capture_output=True, text=True, check=False, timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        return math.nan
     if done.returncode:
         raise RuntimeError(done.stderr)
     return time.perf_counter() - start
 
 
-def measure(path: Path, built: dict) -> dict:
-    """Time the readers of the store at ``path`` and count its files and bytes."""
+def measure(path: Path, built: dict, timeout_s: float | None = None) -> dict:
+    """Time the readers of the store at ``path`` and count its files and bytes (each CLI
+    reader stopped after ``timeout_s``: NaN), with the 1-min load average after each."""
+    load = {"build": os.getloadavg()[0]}
     start = time.perf_counter()
     ds = open_study(path)
     open_s = time.perf_counter() - start
     start = time.perf_counter()
     frame = cases_frame(ds)
     frame_s = time.perf_counter() - start
+    load["open_and_frame"] = os.getloadavg()[0]
+    rows = len(frame)
+    del ds, frame
     files = [p for p in path.rglob("*") if p.is_file()]
     n = built["cases"]
-    return {**built, "open_study_s": open_s, "cases_frame_s": frame_s,
-            "query_cli_s": _cli(["query", str(path), "--where", WHERE, "--format", "csv"]),
-            "status_cli_s": _cli(["status", str(path)]),
-            "report_cli_s": _cli(["report", str(path), "--out", str(path.parent / "report")]),
-            "files_per_case": len(files) / n,
-            "kb_per_case": sum(p.stat().st_size for p in files) / n / 1e3,
-            "rows": len(frame)}
+    out = {**built, "open_study_s": open_s, "cases_frame_s": frame_s,
+           "files_per_case": len(files) / n,
+           "kb_per_case": sum(p.stat().st_size for p in files) / n / 1e3, "rows": rows}
+    readers = {"query_cli_s": ["query", str(path), "--where", WHERE, "--format", "csv"],
+               "status_cli_s": ["status", str(path)],
+               "report_cli_s": ["report", str(path), "--out", str(path.parent / "report")]}
+    for name, args in readers.items():
+        out[name] = _cli(args, timeout_s)
+        load[name] = os.getloadavg()[0]
+        print(json.dumps({name: out[name], "load": load[name]}), file=sys.stderr, flush=True)
+    return {**out, "load_1min": load, "timeout_s": timeout_s}
 
 
 COLUMNS = [("cases", "{:d}"), ("series_samples", "{:d}"), ("build_s", "{:.1f}"),
@@ -178,13 +205,23 @@ def main() -> None:
     parser.add_argument("--time-series", default="full",
                         help="study.time_series: full, none or a rate [Hz]")
     parser.add_argument("--dir", default=None, help="where to build (default: a temp dir)")
+    parser.add_argument("--keep", action="store_true",
+                        help="keep the stores (in --dir, which must then be given)")
+    parser.add_argument("--timeout-s", type=float, default=None,
+                        help="stop each CLI reader after this long [s] (reported as nan)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
+    if args.keep and not args.dir:
+        raise SystemExit("--keep: give --dir DIR, where the stores are kept")
     results = []
     with tempfile.TemporaryDirectory(dir=args.dir) as tmp:
         for n in args.cases:
-            path = Path(tmp) / f"bench{n}.zarr"
-            results.append(measure(path, build(path, n, args.duration_s, args.time_series)))
+            path = (Path(args.dir) if args.keep else Path(tmp)) / f"bench{n}.zarr"
+            if args.keep and path.exists():
+                raise SystemExit(f"{path} exists: remove it or build elsewhere")
+            built = build(path, n, args.duration_s, args.time_series)
+            print(json.dumps(built), file=sys.stderr, flush=True)  # before the readers
+            results.append(measure(path, built, args.timeout_s))
     if args.json:
         print(json.dumps(results, indent=2))
         return

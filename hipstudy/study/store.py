@@ -774,10 +774,12 @@ class CaseWriter:
         Called before each flush; raises if this run may no longer write the store (its
         lock lost: :meth:`~hipstudy.study.lease.S3Lease.check`).
 
-    Attributes
-    ----------
-    committed : dict
-        Grid index → (status, run_id) of every case this writer flushed.
+    Notes
+    -----
+    What it remembers of the cases it flushed (for :meth:`done`) is one int32 per grid
+    point, allocated up front: a code into the few distinct (status, run_id) pairs it
+    has written. Its memory does not grow with the cases written (4 MB for 10^6 cases;
+    a dict of (status, run_id) per case grew by ~0.3 kB a case, ~300 MB at 10^6).
     """
 
     def __init__(self, path: str | Path, layout: StoreLayout,
@@ -786,7 +788,10 @@ class CaseWriter:
         self.layout = layout
         self.guard = guard
         self.pending: dict[tuple, dict] = {}
-        self.committed: dict[tuple, tuple[str, str]] = {}
+        self._shape = layout.grid_shape
+        self._codes = np.zeros(max(1, int(np.prod(self._shape))), dtype=np.int32)
+        self._pairs: dict[tuple[str, str], int] = {("", ""): 0}
+        self._pair_list: list[tuple[str, str]] = [("", "")]
         self.write_s = 0.0
         self._last = time.monotonic()
         self._cost = 0.0
@@ -801,7 +806,11 @@ class CaseWriter:
         record = self.pending.get(tuple(index))
         if record is not None:
             return record["status"], str(record["values"].get("run_id", ""))
-        return self.committed.get(tuple(index), ("", ""))
+        return self._pair_list[int(self._codes[self._flat(index)])]
+
+    def _flat(self, index: Sequence[int]) -> int:
+        return int(np.ravel_multi_index(tuple(int(i) for i in index), self._shape)) \
+            if self._shape else 0
 
     def due(self) -> bool:
         """True if records wait and the last flush is :data:`FLUSH_S` old, or older than
@@ -818,8 +827,12 @@ class CaseWriter:
         records = list(self.pending.values())
         write_records(_arrays(self.path, self.layout), records, self._chunks)
         for record in records:
-            self.committed[tuple(record["index"])] = (
-                record["status"], str(record["values"].get("run_id", "")))
+            pair = (record["status"], str(record["values"].get("run_id", "")))
+            code = self._pairs.get(pair)
+            if code is None:
+                code = self._pairs[pair] = len(self._pair_list)
+                self._pair_list.append(pair)
+            self._codes[self._flat(record["index"])] = code
         self.pending.clear()
         self._cost = time.perf_counter() - start
         self.write_s += self._cost

@@ -42,6 +42,8 @@ ANNOUNCE_CASES = 1_000
 PLAN_S_PER_CASE = 5e-4
 """Planning time per case (build, validate, hash) [s], measured with benchmarks/plan.py
 (0.2-0.5 ms on a loaded 2-core host)."""
+ID_CHARS = 16
+"""Hex digits of a case id (:func:`~hipstudy.config.identity.text_digest`)."""
 MAX_SLUG_CHARS = 80
 """Longest readable part of an ad-hoc store name (the hash keeps longer ones distinct)."""
 UNSAFE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._=,+-]")
@@ -74,8 +76,9 @@ class PlannedCases(Sequence[PlannedCase]):
     ----------
     builder : CaseBuilder
         Builds a case's resolved config (see :mod:`hipstudy.study.cases`).
-    case_ids : ndarray of object
-        Every case's id, flat.
+    case_ids : ndarray of bytes (``S16``)
+        Every case's id, flat, as ASCII bytes (16 bytes a case; the :attr:`ids` property
+        gives them as ``str``).
     time_rows : ndarray of int, shape (n, 2)
         Every case's first and stop kept row.
     max_peaks : int
@@ -85,12 +88,21 @@ class PlannedCases(Sequence[PlannedCase]):
     def __init__(self, builder: CaseBuilder, case_ids: np.ndarray, time_rows: np.ndarray,
                  max_peaks: int):
         self._builder = builder
-        self.ids = case_ids
+        self._ids = case_ids
         self.time_rows = time_rows
         self.max_peaks = max_peaks
 
+    @property
+    def ids(self) -> np.ndarray:
+        """Every case's id, flat (object array of ``str``, built when asked for)."""
+        return self._ids.astype(str).astype(object)
+
+    def case_id(self, i: int) -> str:
+        """The id of case ``i`` (flat)."""
+        return self._ids[i].decode()
+
     def __len__(self) -> int:
-        return len(self.ids)
+        return len(self._ids)
 
     def __getitem__(self, i: int | slice) -> PlannedCase | list[PlannedCase]:
         if isinstance(i, slice):
@@ -98,7 +110,7 @@ class PlannedCases(Sequence[PlannedCase]):
         i = range(len(self))[i]
         grid_case = self._builder.grid.case(i)
         yaml_text = config_yaml(self._builder.resolved(grid_case, validated=False))
-        return PlannedCase(grid_case, yaml_text, str(self.ids[i]),
+        return PlannedCase(grid_case, yaml_text, self.case_id(i),
                            (int(self.time_rows[i, 0]), int(self.time_rows[i, 1])))
 
     def labels(self, i: int) -> dict:
@@ -270,9 +282,10 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     grid = build_grid(study_name + file_fixed + cli_fixed + env_fixed, file_axes + cli_axes,
                       {**definition.zips, **(zips or {})})
     n = check_grid_size(grid, max_cases, note)
-    ids = np.empty(n, dtype=object)
+    # 16 bytes of id and 16 of rows a case (a dict of the ids seen and an object array of
+    # str were ~195 B a case more: 195 MiB for 10^6 cases).
+    ids = np.empty(n, dtype=f"S{ID_CHARS}")
     rows = np.empty((n, 2), dtype=np.int64)
-    seen: dict[str, int] = {}
     rates, stores, models, peaks = set(), set(), set(), 0
     builder = CaseBuilder(grid)
     for flat, grid_case in enumerate(grid.iter_cases()):
@@ -280,17 +293,14 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
         # (see hipstudy.study.cases); the plan keeps only the id and the kept rows.
         _, facts = builder.build(grid_case)
         cid = facts.case_id
-        if cid in seen:
-            raise ConfigError(f"grid points {grid.case(seen[cid]).labels} and "
-                              f"{grid_case.labels} are the same case ({cid}); remove the "
-                              "duplicate value.")
-        seen[cid] = flat
+        if len(cid) != ID_CHARS or not cid.isascii():
+            raise AssertionError(f"case id {cid!r}: expected {ID_CHARS} hex digits")
         ids[flat], rows[flat] = cid, facts.time_rows
         rates.add(facts.sample_rate_hz)
         models.add(facts.model)
         stores.add(facts.store)
         peaks = max(peaks, facts.n_peaks)
-    del seen
+    _check_unique(grid, ids)
     cases = PlannedCases(builder, ids, rows, peaks)
     # The last case's composed config, as the old planner left it: cluster, name, store.
     cfg = builder.composed_config(grid.case(n - 1))
@@ -308,7 +318,7 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     named = physics_overrides(command_overrides)
     if named and not any(_key(o) in ("study.name", "study.store") for o in command_overrides):
         # Each distinct ad-hoc run gets its own store (resumed by the same command).
-        name = ad_hoc_name(definition.name, named, grid_digest(grid, list(ids)))
+        name = ad_hoc_name(definition.name, named, grid_digest(grid, cases.ids.tolist()))
         OmegaConf.update(cfg, "study.name", name)
         stores = {str(cfg.study.store)}
     store = stores.pop()
@@ -320,6 +330,29 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     return StudyPlan(definition, tuple(command_overrides), grid, cases, location(store),
                      OmegaConf.to_container(cfg.cluster, resolve=True), analyse,
                      OmegaConf.to_yaml(probe, resolve=True))
+
+
+def _check_unique(grid: Grid, ids: np.ndarray) -> None:
+    """Refuse two grid points with the same case id: the first case (in C order) whose id
+    an earlier case has, named with that earlier case.
+
+    Raises
+    ------
+    ConfigError
+        Two grid points are the same case.
+    """
+    if len(ids) < 2:
+        return
+    order = np.argsort(ids, kind="stable")
+    ranked = ids[order]
+    repeats = order[1:][ranked[1:] == ranked[:-1]]
+    if not repeats.size:
+        return
+    later = int(repeats.min())
+    first = int(np.flatnonzero(ids[:later] == ids[later])[0])
+    raise ConfigError(f"grid points {grid.case(first).labels} and {grid.case(later).labels} "
+                      f"are the same case ({ids[later].decode()}); remove the duplicate "
+                      "value.")
 
 
 def layout_of(plan: StudyPlan, schema: dict[str, VariableSpec],

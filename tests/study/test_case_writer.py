@@ -5,8 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from hipstudy.study.store import CaseWriter, StoreLayout, VariableSpec, case_record, \
-    create_store, read_status
+from hipstudy.study.store import (
+    CaseWriter,
+    StoreLayout,
+    VariableSpec,
+    case_record,
+    create_store,
+    read_status,
+)
 from hipstudy.variables import BOOKKEEPING
 
 SHAPE = (3, 4)

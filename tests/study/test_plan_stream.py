@@ -12,6 +12,7 @@ from omegaconf import OmegaConf
 
 from hipstudy.config import Composer, build_case, case_id, compose
 from hipstudy.errors import ConfigError
+from hipstudy.study import plan as plan_module
 from hipstudy.study import plan_study
 from hipstudy.study import runner as runner_module
 from hipstudy.study.cases import CaseBuilder
@@ -169,3 +170,30 @@ def test_streamed_submission_runs_every_case_with_one_batch_in_flight(tmp_path, 
     assert (again.ok, again.skipped) == (0, 3)
     _, stored = read_status(plan.store)
     assert list(np.asarray(stored).reshape(-1)) == list(plan.case_ids().reshape(-1))
+
+
+def test_a_duplicate_case_is_named_with_its_first_twin():
+    # The plan keeps its ids as 16 bytes each and finds duplicates by sorting them: the
+    # case named is still the first (C order) whose id an earlier case has, with that
+    # earlier case, as when each id was looked up in a dict of those seen.
+    grid = build_grid([], [("implant.cup_radius_mm", ["16", "17", "18", "19", "20"])], {})
+    ids = np.asarray([b"a" * 16, b"b" * 16, b"c" * 16, b"b" * 16, b"a" * 16], dtype="S16")
+    with pytest.raises(ConfigError, match=r"grid points \{'cup_radius_mm': 17.0\} and "
+                                          r"\{'cup_radius_mm': 19.0\} are the same case "
+                                          r"\(b{16}\)"):
+        plan_module._check_unique(grid, ids)
+    plan_module._check_unique(grid, np.asarray([b"%016d" % i for i in range(5)]))
+    # Through the planner: 20 twice, the second at flat index 2.
+    with pytest.raises(ConfigError, match=r"\{'cup_radius_mm': 20.0\} and \{'cup_radius_mm': "
+                                          r"20.0\} are the same case \([0-9a-f]{16}\); remove"):
+        plan_study(EMPTY, ["implant.cup_radius_mm=20,25,20"], multirun=True)
+
+
+def test_planned_ids_are_16_bytes_a_case_and_read_as_str():
+    plan = plan_study(EMPTY, ["implant.cup_radius_mm=20,25", "friction=dry,coulomb"],
+                      multirun=True)
+    assert plan.cases._ids.nbytes == 16 * 4
+    ids = plan.case_ids()
+    assert ids.shape == (2, 2) and ids.dtype == object
+    assert all(isinstance(i, str) and len(i) == 16 for i in ids.reshape(-1))
+    assert [plan.cases[i].case_id for i in range(4)] == list(ids.reshape(-1)) == _old_ids(plan)

@@ -147,6 +147,40 @@ def test_rerun_of_an_s3_store_skips_every_case(stores):
     assert [r["state"] for r in runs] == ["done", "done"]
 
 
+def test_check_names_a_damaged_s3_case_and_repair_reruns_it(stores, capsys):
+    # A copy of the S3 store (the module's store stays whole for the other tests), with
+    # the series object of its case 1 deleted, as a lost or expired object would be.
+    fs = objectstore.filesystem()
+    url = stores["s3"].replace("study.zarr", "damaged.zarr")
+    fs.copy(stores["s3"].removeprefix("s3://"), url.removeprefix("s3://"), recursive=True)
+    objectstore._FS.clear()  # no listing cached from before the copy
+    chunk = f"{url}/series/c/1/0/0"
+    assert fs.exists(chunk), fs.find(f"{url}/series")
+    fs.rm(chunk)
+    fs.invalidate_cache()
+    assert main(["check", url]) == 1
+    assert capsys.readouterr().out == (
+        f"{url}: 1 damaged case (first at grid index [1]: series differs from what was "
+        f"written (a missing or altered chunk)); `hipstudy check {url} --repair` marks it "
+        "for rerun, then rerun the study.\n")
+    assert main(["check", url, "--repair"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{url}: 1 damaged case marked for rerun; rerun the study to "
+                          "recompute it (e.g. hipstudy run -m "), out
+    assert list(open_study(url).status.values) == ["ok", "missing"]
+    assert not objectstore.exists(url + ".lock"), "check --repair released its lease"
+    rerun = cli(["run", *SWEEP, f"study.store={url}"], stores["work"])
+    assert rerun.returncode == 0, rerun.stderr
+    assert "1 ok, 0 failed, 1 skipped" in rerun.stdout, rerun.stdout
+    assert main(["check", url]) == 0
+    assert "2 of 2 cases ok, every ok case complete and readable" in capsys.readouterr().out
+    # The rerun case equals the undamaged local store's: the solver is deterministic and
+    # the same float32/float64 values are written, so bit-equality (no tolerance).
+    repaired, local = open_study(url), open_study(stores["local"])
+    assert_same_results(repaired, local)
+    np.testing.assert_array_equal(repaired.x.values, local.x.values)
+
+
 def test_the_report_reads_an_s3_store(stores):
     ds = open_store(stores["s3"])
     assert _study_names([stores["s3"]]) == ["study"]

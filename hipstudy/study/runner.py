@@ -42,7 +42,7 @@ import math
 import sys
 import time
 import uuid
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -99,6 +99,79 @@ MIN_IN_FLIGHT = 16
 """Batches submitted ahead however few workers there are yet."""
 
 
+class CaseResults(Sequence[dict]):
+    """The per-case task summaries of a run, in the order they came, kept as columns.
+
+    Each item reads as the summary dict it was given (``index``, ``case_id``, ``status``,
+    ``error``, ``case_time``, ``integration_time``, ``write_time`` [s], NaN when not given,
+    and ``reused`` when true). A dict per case held ~1 kB in the driver (~1 GB for 10^6
+    cases); here a case takes its index (int64 per grid dim), 16 bytes of id, two flag
+    bytes and three float64 timings: 58 bytes for a 2-dim grid.
+    """
+
+    TIMES = ("case_time", "integration_time", "write_time")
+
+    def __init__(self) -> None:
+        self._n = 0
+        self._index = np.empty((0, 0), dtype=np.int64)
+        self._ids = np.empty(0, dtype="S16")
+        self._status = np.empty(0, dtype=np.int8)
+        self._reused = np.empty(0, dtype=bool)
+        self._times = np.empty((0, len(self.TIMES)), dtype=np.float64)
+        self._codes: list[str] = []
+        self._errors: dict[int, str] = {}
+
+    def _grow(self, ndim: int) -> None:
+        size = max(64, 2 * len(self._ids))
+        if self._n == 0:
+            self._index = np.empty((0, ndim), dtype=np.int64)
+        self._index = np.resize(self._index, (size, self._index.shape[1]))
+        self._ids = np.resize(self._ids, size)
+        self._status = np.resize(self._status, size)
+        self._reused = np.resize(self._reused, size)
+        self._times = np.resize(self._times, (size, len(self.TIMES)))
+
+    def append(self, result: Mapping) -> None:
+        """Keep one case's summary."""
+        index = tuple(int(i) for i in result["index"])
+        if self._n == len(self._ids):
+            self._grow(len(index))
+        if len(index) != self._index.shape[1]:
+            raise ValueError(f"index={index}: a run's cases have "
+                             f"{self._index.shape[1]} grid dims")
+        case_id = str(result["case_id"])
+        if len(case_id) > 16 or not case_id.isascii():
+            raise ValueError(f"case_id={case_id!r}: must be at most 16 ASCII characters")
+        status = str(result["status"])
+        if status not in self._codes:
+            self._codes.append(status)
+        i = self._n
+        self._index[i] = index
+        self._ids[i] = case_id
+        self._status[i] = self._codes.index(status)
+        self._reused[i] = bool(result.get("reused", False))
+        self._times[i] = [float(result.get(name, np.nan)) for name in self.TIMES]
+        if result.get("error"):
+            self._errors[i] = str(result["error"])
+        self._n += 1
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, i: int | slice) -> dict | list[dict]:
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(self._n))]
+        i = range(self._n)[i]
+        out = {"index": tuple(int(k) for k in self._index[i]),
+               "case_id": self._ids[i].decode(), "status": self._codes[self._status[i]],
+               "error": self._errors.get(i, ""),
+               **{name: float(t) for name, t in zip(self.TIMES, self._times[i],
+                                                    strict=True)}}
+        if self._reused[i]:
+            out["reused"] = True
+        return out
+
+
 @dataclass
 class RunSummary:
     """What one ``run_study`` did.
@@ -113,8 +186,9 @@ class RunSummary:
         Cases run successfully, run and failed, and skipped (already ``ok``).
     failures : list of (dict, str)
         Grid labels and error of each failed case.
-    results : list of dict
-        Per-case task summaries with timings (see :func:`~hipstudy.study.worker.run_case`).
+    results : CaseResults
+        Per-case task summaries with timings (see :func:`~hipstudy.study.worker.run_case`),
+        a sequence of dicts kept as columns.
     n_workers : int
         dask workers used (0 when nothing needed to run).
     elapsed_s : float
@@ -139,7 +213,7 @@ class RunSummary:
     failed: int = 0
     skipped: int = 0
     failures: list = field(default_factory=list)
-    results: list = field(default_factory=list)
+    results: CaseResults = field(default_factory=lambda: CaseResults())
     n_workers: int = 0
     elapsed_s: float = 0.0
     compute_s: float = 0.0

@@ -197,3 +197,34 @@ def test_planned_ids_are_16_bytes_a_case_and_read_as_str():
     assert ids.shape == (2, 2) and ids.dtype == object
     assert all(isinstance(i, str) and len(i) == 16 for i in ids.reshape(-1))
     assert [plan.cases[i].case_id for i in range(4)] == list(ids.reshape(-1)) == _old_ids(plan)
+
+
+def test_run_results_are_columns_that_read_as_the_dicts_given():
+    results = runner_module.CaseResults()
+    given = [{"index": (i // 3, i % 3), "case_id": f"{i:016x}",
+              "status": "failed" if i == 70 else "ok", "error": "boom" if i == 70 else "",
+              "case_time": 0.1 * i, "integration_time": 0.05 * i, "write_time": 1e-3 * i}
+             for i in range(100)]  # past the first 64 rows: the columns grow
+    given[5] = {"index": (1, 2), "case_id": "0" * 16, "status": "ok", "error": "",
+                "case_time": np.nan, "integration_time": np.nan, "write_time": np.nan,
+                "reused": True}  # kept_result
+    given[9] = {"index": (3, 0), "case_id": "1" * 16, "status": "failed", "error": "lost"}
+    for result in given:
+        results.append(result)
+    assert len(results) == 100
+
+    def known(d: dict) -> dict:
+        return {k: v for k, v in d.items() if not (isinstance(v, float) and np.isnan(v))}
+
+    # Each reads back as given, floats bit-equal (float64 kept as float64); timings not
+    # given (a lost case) and NaN timings (a reused one) read as NaN.
+    for a, b in zip(results, given, strict=True):
+        assert known(a) == known(b)
+    assert all(np.isnan(results[i][name]) for i in (5, 9) for name in results.TIMES)
+    assert results[5]["reused"] is True and "reused" not in results[4]
+    assert results[-1] == given[-1] and results[2:4] == given[2:4]
+    # Their memory: index, id, flags and timings, not a dict per case (128 rows: grown
+    # from 64 by doubling).
+    size = sum(a.nbytes for a in (results._index, results._ids, results._status,
+                                  results._reused, results._times))
+    assert size == 128 * (2 * 8 + 16 + 1 + 1 + 3 * 8)

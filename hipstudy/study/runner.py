@@ -104,7 +104,7 @@ class CaseResults(Sequence[dict]):
 
     Each item reads as the summary dict it was given (``index``, ``case_id``, ``status``,
     ``error``, ``case_time``, ``integration_time``, ``write_time`` [s], NaN when not given,
-    and ``reused`` when true). A dict per case held ~1 kB in the driver (~1 GB for 10^6
+    and ``reused`` when true). A dict per case held ~0.5 kB in the driver (~0.5 GB for 10^6
     cases); here a case takes its index (int64 per grid dim), 16 bytes of id, two flag
     bytes and three float64 timings: 58 bytes for a 2-dim grid.
     """

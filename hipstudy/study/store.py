@@ -779,7 +779,8 @@ class CaseWriter:
     What it remembers of the cases it flushed (for :meth:`done`) is one int32 per grid
     point, allocated up front: a code into the few distinct (status, run_id) pairs it
     has written. Its memory does not grow with the cases written (4 MB for 10^6 cases;
-    a dict of (status, run_id) per case grew by ~0.3 kB a case, ~300 MB at 10^6).
+    a dict of (status, run_id) per case held ~190 B a case (tracemalloc), ~190 MB at
+    10^6).
     """
 
     def __init__(self, path: str | Path, layout: StoreLayout,

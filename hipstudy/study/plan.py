@@ -44,6 +44,8 @@ PLAN_S_PER_CASE = 5e-4
 (0.2-0.5 ms on a loaded 2-core host)."""
 ID_CHARS = 16
 """Hex digits of a case id (:func:`~hipstudy.config.identity.text_digest`)."""
+DIGEST_BLOCK = 65_536
+"""Case ids hashed at a time by :func:`grid_digest`."""
 MAX_SLUG_CHARS = 80
 """Longest readable part of an ad-hoc store name (the hash keeps longer ones distinct)."""
 UNSAFE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._=,+-]")
@@ -173,11 +175,23 @@ def physics_overrides(overrides: Sequence[str]) -> list[str]:
                                             for k in EXECUTION_KEYS)]
 
 
-def grid_digest(grid: Grid, case_ids: Sequence[str]) -> str:
-    """8 hex digits identifying a grid: its dims, labels and every planned case id."""
-    text = json.dumps({"axes": [[a.name, list(map(str, a.labels))] for a in grid.axes],
-                       "cases": list(case_ids)}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:8]
+def grid_digest(grid: Grid, case_ids: Sequence[str] | np.ndarray) -> str:
+    """8 hex digits identifying a grid: its dims, labels and every planned case id (``str``
+    or ASCII ``bytes``).
+
+    The SHA-256 of ``json.dumps({"axes": ..., "cases": [...]}, sort_keys=True)``, fed in
+    blocks of :data:`DIGEST_BLOCK` ids: the text of 10^6 ids is never built at once
+    (that text, its pieces and a list of the ids were ~190 MiB at 10^6 cases).
+    """
+    axes = json.dumps([[a.name, list(map(str, a.labels))] for a in grid.axes])
+    sha = hashlib.sha256(f'{{"axes": {axes}, "cases": ['.encode())
+    for start in range(0, len(case_ids), DIGEST_BLOCK):
+        block = case_ids[start:start + DIGEST_BLOCK]
+        text = ", ".join(json.dumps(c.decode() if isinstance(c, bytes) else str(c))
+                         for c in block)
+        sha.update(((", " if start else "") + text).encode())
+    sha.update(b"]}")
+    return sha.hexdigest()[:8]
 
 
 def ad_hoc_name(study: str, overrides: Sequence[str], digest: str) -> str:
@@ -318,7 +332,7 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     named = physics_overrides(command_overrides)
     if named and not any(_key(o) in ("study.name", "study.store") for o in command_overrides):
         # Each distinct ad-hoc run gets its own store (resumed by the same command).
-        name = ad_hoc_name(definition.name, named, grid_digest(grid, cases.ids.tolist()))
+        name = ad_hoc_name(definition.name, named, grid_digest(grid, ids))
         OmegaConf.update(cfg, "study.name", name)
         stores = {str(cfg.study.store)}
     store = stores.pop()

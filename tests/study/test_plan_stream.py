@@ -228,3 +228,21 @@ def test_run_results_are_columns_that_read_as_the_dicts_given():
     size = sum(a.nbytes for a in (results._index, results._ids, results._status,
                                   results._reused, results._times))
     assert size == 128 * (2 * 8 + 16 + 1 + 1 + 3 * 8)
+
+
+@pytest.mark.parametrize("n", [0, 1, 5, 3 * 65_536 + 7])
+def test_grid_digest_fed_in_blocks_is_that_of_the_whole_text(n, monkeypatch):
+    # The digest names ad-hoc stores: it must stay what it was (json.dumps of the whole
+    # grid, then SHA-256), for ids given as str or as the plan's 16-byte ASCII ids.
+    import hashlib
+    import json
+
+    grid = build_grid([], [("implant.cup_radius_mm", ["16", "17.5"])], {})
+    ids = [f"{i * 2654435761 % 2**64:016x}" for i in range(n)]
+    text = json.dumps({"axes": [[a.name, list(map(str, a.labels))] for a in grid.axes],
+                       "cases": ids}, sort_keys=True)
+    expected = hashlib.sha256(text.encode()).hexdigest()[:8]
+    assert plan_module.grid_digest(grid, ids) == expected
+    assert plan_module.grid_digest(grid, np.asarray(ids, dtype="S16")) == expected
+    monkeypatch.setattr(plan_module, "DIGEST_BLOCK", 3)  # blocks of 3: joins at the seams
+    assert plan_module.grid_digest(grid, ids) == expected

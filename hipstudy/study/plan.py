@@ -3,8 +3,9 @@
 Planning validates every case and computes its id before anything runs or is written, so
 a bad value anywhere in the grid is reported up front (one sentence, nothing written).
 Each case is built as a plain dict on a once-composed base (:mod:`hipstudy.study.cases`),
-and the plan keeps only its id and kept rows: 10^5 cases plan in under a minute in a few
-tens of MB (``benchmarks/plan.py``).
+and the plan keeps only its id (16 bytes) and kept rows (16 bytes): 10^5 cases plan in
+under a minute, 10^6 in about 4 min and 64 MiB on a loaded 2-core host
+(``benchmarks/plan.py``).
 """
 
 from __future__ import annotations

@@ -182,7 +182,8 @@ def grid_digest(grid: Grid, case_ids: Sequence[str] | np.ndarray) -> str:
 
     The SHA-256 of ``json.dumps({"axes": ..., "cases": [...]}, sort_keys=True)``, fed in
     blocks of :data:`DIGEST_BLOCK` ids: the text of 10^6 ids is never built at once
-    (that text, its pieces and a list of the ids were ~190 MiB at 10^6 cases).
+    (that text, its pieces and a list of the ids: planning 10^6 cases peaked 122 MiB
+    higher, 186 instead of 64 MiB, benchmarks/plan.py).
     """
     axes = json.dumps([[a.name, list(map(str, a.labels))] for a in grid.axes])
     sha = hashlib.sha256(f'{{"axes": {axes}, "cases": ['.encode())

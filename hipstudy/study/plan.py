@@ -3,8 +3,9 @@
 Planning validates every case and computes its id before anything runs or is written, so
 a bad value anywhere in the grid is reported up front (one sentence, nothing written).
 Each case is built as a plain dict on a once-composed base (:mod:`hipstudy.study.cases`),
-and the plan keeps only its id and kept rows: 10^5 cases plan in under a minute in a few
-tens of MB (``benchmarks/plan.py``).
+and the plan keeps only its id (16 bytes) and kept rows (16 bytes): 10^5 cases plan in
+under a minute, 10^6 in about 4 min and 64 MiB on a loaded 2-core host
+(``benchmarks/plan.py``).
 """
 
 from __future__ import annotations
@@ -42,6 +43,10 @@ ANNOUNCE_CASES = 1_000
 PLAN_S_PER_CASE = 5e-4
 """Planning time per case (build, validate, hash) [s], measured with benchmarks/plan.py
 (0.2-0.5 ms on a loaded 2-core host)."""
+ID_CHARS = 16
+"""Hex digits of a case id (:func:`~hipstudy.config.identity.text_digest`)."""
+DIGEST_BLOCK = 65_536
+"""Case ids hashed at a time by :func:`grid_digest`."""
 MAX_SLUG_CHARS = 80
 """Longest readable part of an ad-hoc store name (the hash keeps longer ones distinct)."""
 UNSAFE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._=,+-]")
@@ -74,8 +79,9 @@ class PlannedCases(Sequence[PlannedCase]):
     ----------
     builder : CaseBuilder
         Builds a case's resolved config (see :mod:`hipstudy.study.cases`).
-    case_ids : ndarray of object
-        Every case's id, flat.
+    case_ids : ndarray of bytes (``S16``)
+        Every case's id, flat, as ASCII bytes (16 bytes a case; the :attr:`ids` property
+        gives them as ``str``).
     time_rows : ndarray of int, shape (n, 2)
         Every case's first and stop kept row.
     max_peaks : int
@@ -85,12 +91,21 @@ class PlannedCases(Sequence[PlannedCase]):
     def __init__(self, builder: CaseBuilder, case_ids: np.ndarray, time_rows: np.ndarray,
                  max_peaks: int):
         self._builder = builder
-        self.ids = case_ids
+        self._ids = case_ids
         self.time_rows = time_rows
         self.max_peaks = max_peaks
 
+    @property
+    def ids(self) -> np.ndarray:
+        """Every case's id, flat (object array of ``str``, built when asked for)."""
+        return self._ids.astype(str).astype(object)
+
+    def case_id(self, i: int) -> str:
+        """The id of case ``i`` (flat)."""
+        return self._ids[i].decode()
+
     def __len__(self) -> int:
-        return len(self.ids)
+        return len(self._ids)
 
     def __getitem__(self, i: int | slice) -> PlannedCase | list[PlannedCase]:
         if isinstance(i, slice):
@@ -98,7 +113,7 @@ class PlannedCases(Sequence[PlannedCase]):
         i = range(len(self))[i]
         grid_case = self._builder.grid.case(i)
         yaml_text = config_yaml(self._builder.resolved(grid_case, validated=False))
-        return PlannedCase(grid_case, yaml_text, str(self.ids[i]),
+        return PlannedCase(grid_case, yaml_text, self.case_id(i),
                            (int(self.time_rows[i, 0]), int(self.time_rows[i, 1])))
 
     def labels(self, i: int) -> dict:
@@ -161,11 +176,24 @@ def physics_overrides(overrides: Sequence[str]) -> list[str]:
                                             for k in EXECUTION_KEYS)]
 
 
-def grid_digest(grid: Grid, case_ids: Sequence[str]) -> str:
-    """8 hex digits identifying a grid: its dims, labels and every planned case id."""
-    text = json.dumps({"axes": [[a.name, list(map(str, a.labels))] for a in grid.axes],
-                       "cases": list(case_ids)}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:8]
+def grid_digest(grid: Grid, case_ids: Sequence[str] | np.ndarray) -> str:
+    """8 hex digits identifying a grid: its dims, labels and every planned case id (``str``
+    or ASCII ``bytes``).
+
+    The SHA-256 of ``json.dumps({"axes": ..., "cases": [...]}, sort_keys=True)``, fed in
+    blocks of :data:`DIGEST_BLOCK` ids: the text of 10^6 ids is never built at once
+    (that text, its pieces and a list of the ids: planning 10^6 cases peaked 122 MiB
+    higher, 186 instead of 64 MiB, benchmarks/plan.py).
+    """
+    axes = json.dumps([[a.name, list(map(str, a.labels))] for a in grid.axes])
+    sha = hashlib.sha256(f'{{"axes": {axes}, "cases": ['.encode())
+    for start in range(0, len(case_ids), DIGEST_BLOCK):
+        block = case_ids[start:start + DIGEST_BLOCK]
+        text = ", ".join(json.dumps(c.decode() if isinstance(c, bytes) else str(c))
+                         for c in block)
+        sha.update(((", " if start else "") + text).encode())
+    sha.update(b"]}")
+    return sha.hexdigest()[:8]
 
 
 def ad_hoc_name(study: str, overrides: Sequence[str], digest: str) -> str:
@@ -270,9 +298,10 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     grid = build_grid(study_name + file_fixed + cli_fixed + env_fixed, file_axes + cli_axes,
                       {**definition.zips, **(zips or {})})
     n = check_grid_size(grid, max_cases, note)
-    ids = np.empty(n, dtype=object)
+    # 16 bytes of id and 16 of rows a case (a dict of the ids seen and an object array of
+    # str were ~195 B a case more: 195 MiB for 10^6 cases).
+    ids = np.empty(n, dtype=f"S{ID_CHARS}")
     rows = np.empty((n, 2), dtype=np.int64)
-    seen: dict[str, int] = {}
     rates, stores, models, peaks = set(), set(), set(), 0
     builder = CaseBuilder(grid)
     for flat, grid_case in enumerate(grid.iter_cases()):
@@ -280,17 +309,14 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
         # (see hipstudy.study.cases); the plan keeps only the id and the kept rows.
         _, facts = builder.build(grid_case)
         cid = facts.case_id
-        if cid in seen:
-            raise ConfigError(f"grid points {grid.case(seen[cid]).labels} and "
-                              f"{grid_case.labels} are the same case ({cid}); remove the "
-                              "duplicate value.")
-        seen[cid] = flat
+        if len(cid) != ID_CHARS or not cid.isascii():
+            raise AssertionError(f"case id {cid!r}: expected {ID_CHARS} hex digits")
         ids[flat], rows[flat] = cid, facts.time_rows
         rates.add(facts.sample_rate_hz)
         models.add(facts.model)
         stores.add(facts.store)
         peaks = max(peaks, facts.n_peaks)
-    del seen
+    _check_unique(grid, ids)
     cases = PlannedCases(builder, ids, rows, peaks)
     # The last case's composed config, as the old planner left it: cluster, name, store.
     cfg = builder.composed_config(grid.case(n - 1))
@@ -308,7 +334,7 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     named = physics_overrides(command_overrides)
     if named and not any(_key(o) in ("study.name", "study.store") for o in command_overrides):
         # Each distinct ad-hoc run gets its own store (resumed by the same command).
-        name = ad_hoc_name(definition.name, named, grid_digest(grid, list(ids)))
+        name = ad_hoc_name(definition.name, named, grid_digest(grid, ids))
         OmegaConf.update(cfg, "study.name", name)
         stores = {str(cfg.study.store)}
     store = stores.pop()
@@ -320,6 +346,29 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     return StudyPlan(definition, tuple(command_overrides), grid, cases, location(store),
                      OmegaConf.to_container(cfg.cluster, resolve=True), analyse,
                      OmegaConf.to_yaml(probe, resolve=True))
+
+
+def _check_unique(grid: Grid, ids: np.ndarray) -> None:
+    """Refuse two grid points with the same case id: the first case (in C order) whose id
+    an earlier case has, named with that earlier case.
+
+    Raises
+    ------
+    ConfigError
+        Two grid points are the same case.
+    """
+    if len(ids) < 2:
+        return
+    order = np.argsort(ids, kind="stable")
+    ranked = ids[order]
+    repeats = order[1:][ranked[1:] == ranked[:-1]]
+    if not repeats.size:
+        return
+    later = int(repeats.min())
+    first = int(np.flatnonzero(ids[:later] == ids[later])[0])
+    raise ConfigError(f"grid points {grid.case(first).labels} and {grid.case(later).labels} "
+                      f"are the same case ({ids[later].decode()}); remove the duplicate "
+                      "value.")
 
 
 def layout_of(plan: StudyPlan, schema: dict[str, VariableSpec],

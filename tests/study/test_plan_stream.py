@@ -12,6 +12,7 @@ from omegaconf import OmegaConf
 
 from hipstudy.config import Composer, build_case, case_id, compose
 from hipstudy.errors import ConfigError
+from hipstudy.study import plan as plan_module
 from hipstudy.study import plan_study
 from hipstudy.study import runner as runner_module
 from hipstudy.study.cases import CaseBuilder
@@ -169,3 +170,79 @@ def test_streamed_submission_runs_every_case_with_one_batch_in_flight(tmp_path, 
     assert (again.ok, again.skipped) == (0, 3)
     _, stored = read_status(plan.store)
     assert list(np.asarray(stored).reshape(-1)) == list(plan.case_ids().reshape(-1))
+
+
+def test_a_duplicate_case_is_named_with_its_first_twin():
+    # The plan keeps its ids as 16 bytes each and finds duplicates by sorting them: the
+    # case named is still the first (C order) whose id an earlier case has, with that
+    # earlier case, as when each id was looked up in a dict of those seen.
+    grid = build_grid([], [("implant.cup_radius_mm", ["16", "17", "18", "19", "20"])], {})
+    ids = np.asarray([b"a" * 16, b"b" * 16, b"c" * 16, b"b" * 16, b"a" * 16], dtype="S16")
+    with pytest.raises(ConfigError, match=r"grid points \{'cup_radius_mm': 17.0\} and "
+                                          r"\{'cup_radius_mm': 19.0\} are the same case "
+                                          r"\(b{16}\)"):
+        plan_module._check_unique(grid, ids)
+    plan_module._check_unique(grid, np.asarray([b"%016d" % i for i in range(5)]))
+    # Through the planner: 20 twice, the second at flat index 2.
+    with pytest.raises(ConfigError, match=r"\{'cup_radius_mm': 20.0\} and \{'cup_radius_mm': "
+                                          r"20.0\} are the same case \([0-9a-f]{16}\); remove"):
+        plan_study(EMPTY, ["implant.cup_radius_mm=20,25,20"], multirun=True)
+
+
+def test_planned_ids_are_16_bytes_a_case_and_read_as_str():
+    plan = plan_study(EMPTY, ["implant.cup_radius_mm=20,25", "friction=dry,coulomb"],
+                      multirun=True)
+    assert plan.cases._ids.nbytes == 16 * 4
+    ids = plan.case_ids()
+    assert ids.shape == (2, 2) and ids.dtype == object
+    assert all(isinstance(i, str) and len(i) == 16 for i in ids.reshape(-1))
+    assert [plan.cases[i].case_id for i in range(4)] == list(ids.reshape(-1)) == _old_ids(plan)
+
+
+def test_run_results_are_columns_that_read_as_the_dicts_given():
+    results = runner_module.CaseResults()
+    given = [{"index": (i // 3, i % 3), "case_id": f"{i:016x}",
+              "status": "failed" if i == 70 else "ok", "error": "boom" if i == 70 else "",
+              "case_time": 0.1 * i, "integration_time": 0.05 * i, "write_time": 1e-3 * i}
+             for i in range(100)]  # past the first 64 rows: the columns grow
+    given[5] = {"index": (1, 2), "case_id": "0" * 16, "status": "ok", "error": "",
+                "case_time": np.nan, "integration_time": np.nan, "write_time": np.nan,
+                "reused": True}  # kept_result
+    given[9] = {"index": (3, 0), "case_id": "1" * 16, "status": "failed", "error": "lost"}
+    for result in given:
+        results.append(result)
+    assert len(results) == 100
+
+    def known(d: dict) -> dict:
+        return {k: v for k, v in d.items() if not (isinstance(v, float) and np.isnan(v))}
+
+    # Each reads back as given, floats bit-equal (float64 kept as float64); timings not
+    # given (a lost case) and NaN timings (a reused one) read as NaN.
+    for a, b in zip(results, given, strict=True):
+        assert known(a) == known(b)
+    assert all(np.isnan(results[i][name]) for i in (5, 9) for name in results.TIMES)
+    assert results[5]["reused"] is True and "reused" not in results[4]
+    assert results[-1] == given[-1] and results[2:4] == given[2:4]
+    # Their memory: index, id, flags and timings, not a dict per case (128 rows: grown
+    # from 64 by doubling).
+    size = sum(a.nbytes for a in (results._index, results._ids, results._status,
+                                  results._reused, results._times))
+    assert size == 128 * (2 * 8 + 16 + 1 + 1 + 3 * 8)
+
+
+@pytest.mark.parametrize("n", [0, 1, 5, 3 * 65_536 + 7])
+def test_grid_digest_fed_in_blocks_is_that_of_the_whole_text(n, monkeypatch):
+    # The digest names ad-hoc stores: it must stay what it was (json.dumps of the whole
+    # grid, then SHA-256), for ids given as str or as the plan's 16-byte ASCII ids.
+    import hashlib
+    import json
+
+    grid = build_grid([], [("implant.cup_radius_mm", ["16", "17.5"])], {})
+    ids = [f"{i * 2654435761 % 2**64:016x}" for i in range(n)]
+    text = json.dumps({"axes": [[a.name, list(map(str, a.labels))] for a in grid.axes],
+                       "cases": ids}, sort_keys=True)
+    expected = hashlib.sha256(text.encode()).hexdigest()[:8]
+    assert plan_module.grid_digest(grid, ids) == expected
+    assert plan_module.grid_digest(grid, np.asarray(ids, dtype="S16")) == expected
+    monkeypatch.setattr(plan_module, "DIGEST_BLOCK", 3)  # blocks of 3: joins at the seams
+    assert plan_module.grid_digest(grid, ids) == expected

@@ -22,9 +22,11 @@ from itertools import combinations
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
+from matplotlib.ticker import NullLocator
 
 from hipstudy.report.data import format_value
 from hipstudy.report.style import (
@@ -47,6 +49,13 @@ RESULTS = (
 
 LOG_RESULTS = ("squeak_amplitude_m_s2",)
 """Results spanning decades (silent to squeaking), drawn on a logarithmic axis."""
+
+EMPTY_PANEL_NOTES = {
+    "dominant_frequency_hz": "no case has a squeak peak in the band\n(every frequency missing)",
+    "squeak_amplitude_m_s2": "no case squeaks\n(every amplitude 0 or missing)",
+    "max_penetration_um": "no case has a penetration\n(every value missing)",
+}
+"""What a results panel says instead of an empty frame when no case has a value to draw."""
 
 LOG_AXIS_SPAN = 100.0
 """A positive swept axis spanning more than this ratio is drawn on a logarithmic scale."""
@@ -179,7 +188,8 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     many = any(len(_groups(s.table, [a for a in s.axes if a != axis])) > MAX_LINES
                for s in studies)
     for ax, (column, label) in zip(panels, RESULTS, strict=True):
-        for k, study in enumerate(studies):
+        drawn = _anything_to_draw(studies, column)
+        for k, study in enumerate(studies if drawn else []):
             style = LINE_STYLES[k % len(LINE_STYLES)]
             prefix = f"{study.name}: " if len(studies) > 1 else ""
             others = [a for a in study.axes if a != axis]
@@ -205,15 +215,35 @@ def lines_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
                         marker="o", ms=4, label=f"{prefix}median over the other axes")
         ax.set_xlabel(axis_label(axis))
         ax.set_ylabel(label)
-        if column in LOG_RESULTS:
+        if column in LOG_RESULTS and drawn:
             log_scale(ax.yaxis)
         values = np.concatenate([s.table[axis].to_numpy(float) for s in studies])
         if values.min() > 0 and values.max() > LOG_AXIS_SPAN * values.min():
             log_scale(ax.xaxis)
         ax.set_title(f"{label.split(' [')[0].capitalize()} vs {axis_name(axis)}")
-        if ax.get_legend_handles_labels()[0]:
+        if not drawn:
+            _say_nothing_to_draw(ax, column)
+            if values.max() > values.min():  # the swept range, not matplotlib's ±0.05
+                ax.set_xlim(values.min(), values.max())
+        elif ax.get_legend_handles_labels()[0]:
             ax.legend()
     return fig
+
+
+def _anything_to_draw(studies: Sequence[StudyTable], column: str) -> bool:
+    """Whether any case of ``studies`` has a value of ``column`` a panel can draw (finite;
+    positive on a log axis)."""
+    values = np.concatenate([s.table[column].to_numpy(float) for s in studies])
+    return bool((np.isfinite(values) & ((values > 0) if column in LOG_RESULTS else True))
+                .any())
+
+
+def _say_nothing_to_draw(ax: Axes, column: str) -> None:
+    """Write :data:`EMPTY_PANEL_NOTES` on ``ax`` instead of an empty frame."""
+    ax.text(0.5, 0.5, EMPTY_PANEL_NOTES[column], transform=ax.transAxes, ha="center",
+            va="center", color="0.35")
+    ax.set_yticks([])
+    ax.yaxis.set_minor_locator(NullLocator())
 
 
 @styled
@@ -232,7 +262,8 @@ def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     width = 0.8 / len(studies)
     rng = np.random.default_rng(0)
     for ax, (column, label) in zip(panels, RESULTS, strict=True):
-        for k, study in enumerate(studies):
+        drawn = _anything_to_draw(studies, column)
+        for k, study in enumerate(studies if drawn else []):
             colour = OKABE_ITO[k % len(OKABE_ITO)]
             offset = (k - (len(studies) - 1) / 2) * width
             for i, category in enumerate(categories):
@@ -247,10 +278,12 @@ def strips_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
         ax.set_xticks(range(len(categories)), [format_value(c) for c in categories])
         ax.set_xlabel(axis_label(axis, numeric=False))
         ax.set_ylabel(label)
-        if column in LOG_RESULTS:
+        if column in LOG_RESULTS and drawn:
             log_scale(ax.yaxis)
         ax.set_title(f"{label.split(' [')[0].capitalize()} per {axis_name(axis)}")
-        if ax.get_legend_handles_labels()[0]:
+        if not drawn:
+            _say_nothing_to_draw(ax, column)
+        elif ax.get_legend_handles_labels()[0]:
             ax.legend()
     return fig
 

@@ -11,6 +11,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from hipstudy.report.comparison_figures import (
     CLASS_ORDER,
+    EMPTY_PANEL_NOTES,
     MAX_MAP_HEIGHT_IN,
     MAX_MAP_TICKS,
     MAX_MAP_WIDTH_IN,
@@ -118,3 +119,21 @@ def test_same_config_is_that_of_comparing_every_parsed_case(values):
 def test_same_config_leaves_a_differing_list_item_to_the_case_by_case_path():
     texts = [CONFIG.format(r=14.0, mu=0.1), CONFIG.format(r=14.0, mu=0.1).replace("500", "400")]
     assert _same_config(texts) is None
+
+
+def test_a_panel_with_nothing_to_draw_says_why_over_the_swept_range():
+    # A summary-only store of cases without a squeak peak (frequency NaN, amplitude 0: the
+    # 10^6-case bench store) drew empty frames on matplotlib's default -0.05..0.05 x range.
+    table = _table(10, 3)
+    table["dominant_frequency_hz"] = np.nan
+    table["squeak_amplitude_m_s2"] = 0.0
+    study = StudyTable("s", table, ("cup_radius_mm", "clearance_mm"),
+                       ("cup_radius_mm", "clearance_mm"))
+    fig = lines_figure([study], "cup_radius_mm")
+    FigureCanvasAgg(fig).draw()
+    frequency, amplitude, penetration = fig.axes
+    assert [t.get_text() for t in frequency.texts] == [EMPTY_PANEL_NOTES["dominant_frequency_hz"]]
+    assert [t.get_text() for t in amplitude.texts] == [EMPTY_PANEL_NOTES["squeak_amplitude_m_s2"]]
+    assert frequency.get_xlim() == amplitude.get_xlim() == (10.0, 12.0)  # radii 10, 11, 12 mm
+    assert not frequency.lines and not amplitude.lines  # zeros are not drawn through it
+    assert not penetration.texts and penetration.get_legend() is not None

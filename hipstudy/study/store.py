@@ -894,6 +894,13 @@ def _is_text(var: xr.DataArray) -> bool:
     return var.dtype == object or var.dtype.kind in "UST"
 
 
+def cannot_read(path: str | Path, name: str, exc: BaseException) -> DamagedStoreError:
+    return DamagedStoreError(
+        f"{path}: cannot read the store ({name}: {_brief(exc)}); run `hipstudy check "
+        f"{path}` to find the damaged cases and `hipstudy check {path} --repair` to mark "
+        "them for rerun.")
+
+
 def open_study(path: str | Path, mask: bool = True,
                variables: Sequence[str] | None = None) -> xr.Dataset:
     """Open a study store as one labelled Dataset.
@@ -914,7 +921,8 @@ def open_study(path: str | Path, mask: bool = True,
         Dims named after the swept parameters (with their coordinate values), plus
         ``time`` [s] and ``peak``; a ``status`` variable (``ok``, ``failed`` or
         ``missing``). Numeric per-case values are read (numpy, a few chunk reads per
-        variable), strings are read on access, and each time series (``x``, ``y``, ...,
+        variable); strings (Python ``str``, dtype object) are read on access, only the
+        chunks indexed; and each time series (``x``, ``y``, ...,
         channels of the stored ``series``) is a lazy dask array, one chunk per case.
         Study provenance is in ``attrs``. Select with ``.sel(cup_radius_mm=25,
         friction="dry")``.
@@ -925,6 +933,8 @@ def open_study(path: str | Path, mask: bool = True,
         ``path`` is not a hipstudy store.
     """
     import xarray as xr
+
+    from hipstudy.study.texts import lazy_text
 
     path = location(path)
     attrs = store_attrs(path)
@@ -949,14 +959,11 @@ def open_study(path: str | Path, mask: bool = True,
         # One Dataset-wide load, mask and cast: per variable, each assignment would merge
         # (align, copy) the whole Dataset again.
         values = ds[numbers].reset_coords(drop=True).load()
-        ds = ds.assign({**(values.where(ok) if mask else values).data_vars,
-                        **ds[texts].reset_coords(drop=True).astype(object).data_vars})
     except Exception as exc:  # noqa: BLE001 - a damaged chunk, whatever the codec says
-        name = next((n for n in numbers + texts if not _readable(ds[n])), "a variable")
-        raise DamagedStoreError(
-            f"{path}: cannot read the store ({name}: {_brief(exc)}); run `hipstudy check "
-            f"{path}` to find the damaged cases and `hipstudy check {path} --repair` to "
-            "mark them for rerun.") from None
+        name = next((n for n in numbers if not _readable(ds[n])), "a variable")
+        raise cannot_read(path, name, exc) from None
+    ds = ds.assign({**(values.where(ok) if mask else values).data_vars,
+                    **{n: lazy_text(path, n, ds[n].variable) for n in texts}})
     series = [n for n, (dims, _) in stored.items() if "time" in dims]
     if series and (variables is None or set(variables) & set(series)):
         ds = ds.assign(_series_channels(path, grid_dims, status == "ok" if mask else None))

@@ -109,6 +109,22 @@ def test_random_bytes_in_a_chunk(good_store, tmp_path, target):
     assert query.returncode == 0, query.stderr
 
 
+def test_a_damaged_text_chunk_is_one_sentence_when_its_strings_are_read(good_store,
+                                                                         tmp_path):
+    # Strings are read on access (issue #15), so the damage shows where they are read: a
+    # query that does not need config_yaml still answers; one that prints it, or reading
+    # it in Python, is the same one sentence as a damaged numeric chunk at open.
+    store = _copy(good_store, tmp_path)
+    (store / "config_yaml" / "c" / "0").write_bytes(os.urandom(200))
+    ds = open_study(store)
+    with pytest.raises(DamagedStoreError, match=r"cannot read the store \(config_yaml: "):
+        ds.config_yaml.load()
+    assert run_cli(["query", str(store)], tmp_path).returncode == 0
+    query = run_cli(["query", str(store), "--vars", "status,config_yaml"], tmp_path)
+    _one_sentence(query, 2, f"hipstudy: error: {store}: cannot read the store (config_yaml",
+                  f"run `hipstudy check {store}`")
+
+
 def test_a_bad_status_chunk(good_store, tmp_path):
     store = _copy(good_store, tmp_path)
     (store / "status" / "c" / "0").write_bytes(os.urandom(50))

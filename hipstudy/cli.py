@@ -212,10 +212,10 @@ def cmd_query(args: argparse.Namespace) -> int:
     )
 
     ds = open_study(args.store)
-    frame = select_cases(ds, args.where)
     known = table_variables(ds)
     wanted = [v.strip() for v in args.vars.split(",") if v.strip()] if args.vars else \
         [v for v in DEFAULT_QUERY_VARS if v in known]
+    frame = select_cases(ds, args.where, wanted)
     unknown = [v for v in wanted if v not in frame.columns]
     if unknown:
         raise StoreError(f"--vars {unknown[0]}: not a per-case variable or config column of "

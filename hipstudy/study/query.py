@@ -80,6 +80,7 @@ def config_frame(ds: xr.Dataset) -> pd.DataFrame:
     dims = grid_dims(ds)
     if "config_yaml" not in ds.variables:
         return pd.DataFrame(index=range(int(np.prod([ds.sizes[d] for d in dims]))))
+    _load_in_place(ds, "config_yaml")
     texts = np.asarray(ds["config_yaml"].transpose(*dims).values, dtype=object).reshape(-1)
     columns = _config_columns(texts)
     names = parameter_names(list(columns))
@@ -266,6 +267,7 @@ def cases_frame(ds: xr.Dataset, variables: list[str] | None = None,
     n_cases = int(np.prod(shape))
     columns = {}
     for name in coords + names:
+        _load_in_place(ds, name)
         var = ds[name]
         own = [d for d in dims if d in var.dims]
         values = np.asarray(var.transpose(*own, ...).values)
@@ -285,6 +287,15 @@ def cases_frame(ds: xr.Dataset, variables: list[str] | None = None,
         extra = extra[[c for c in extra.columns if c not in frame.columns]]
         frame = pd.concat([frame[coords], extra, frame[names]], axis=1)
     return frame
+
+
+def _load_in_place(ds: xr.Dataset, name: str) -> None:
+    """Read a lazily indexed (not dask) variable of ``ds`` into memory in ``ds`` itself:
+    a transposed copy would not share the values it reads (xarray's copies do not share
+    their cache), so ``config_yaml`` (≈ 150 MB at 10^5 cases) would be read twice."""
+    variable = ds.variables[name]
+    if variable.chunks is None:
+        variable.load()
 
 
 def _finite_lists(values: np.ndarray) -> list[list[float]]:
@@ -326,18 +337,63 @@ def _scalar(value: np.ndarray) -> object:
     return str(item) if isinstance(item, bytes) else item
 
 
-def select_cases(ds: xr.Dataset, where: str | None) -> pd.DataFrame:
+def select_cases(ds: xr.Dataset, where: str | None,
+                 columns: Sequence[str] | None = None) -> pd.DataFrame:
     """:func:`cases_frame` filtered by a pandas query expression.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study Dataset (:func:`hipstudy.open_study`).
+    where : str or None
+        The filter (:func:`check_filter`); None or empty: every case.
+    columns : sequence of str, optional
+        The columns the caller uses. When they and the names in ``where`` are all grid
+        coordinates or per-case variables, the frame holds only the coordinates and these
+        (no config values): a query then reads only those variables, not every string of
+        every case (``config_yaml`` ≈ 150 MB at 10^5 cases). Otherwise, or if the filter
+        fails, the whole frame, so the rows, values and error messages are the same.
 
     Raises
     ------
     StoreError
         The expression is invalid or names an unknown column.
     """
+    needed = _needed_variables(ds, where, columns)
+    if needed is not None:
+        frame = cases_frame(ds, needed, config=False)
+        try:
+            return frame.loc[matching(frame, where, "--where")] if where else frame
+        except StoreError:
+            pass  # the whole frame's error, which lists every column
     frame = cases_frame(ds)
     if not where:
         return frame
     return frame.loc[matching(frame, where, "--where")]
+
+
+def _needed_variables(ds: xr.Dataset, where: str | None,
+                      columns: Sequence[str] | None) -> list[str] | None:
+    """The per-case variables (table order) that ``columns`` and the names of ``where``
+    are, besides grid coordinates; None if one is neither (a config value, a typo) or
+    ``where`` does not parse."""
+    if columns is None:
+        return None
+    names = set(columns)
+    if where:
+        if len(where) > MAX_FILTER_CHARS:
+            return None
+        try:
+            tree = ast.parse(where.strip(), mode="eval")
+        except Exception:  # noqa: BLE001 - the whole frame's path says why
+            return None
+        names |= {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
+    dims = grid_dims(ds)
+    coords = {*dims, *(c for c in ds.coords if ds[c].dims and set(ds[c].dims) <= set(dims))}
+    table = table_variables(ds)
+    if not names <= coords | set(table):
+        return None
+    return [n for n in table if n in names and n not in coords]
 
 
 FILTER_NODES = (

@@ -17,6 +17,7 @@ import shutil
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hipstudy import open_study
@@ -123,6 +124,24 @@ def test_a_damaged_text_chunk_is_one_sentence_when_its_strings_are_read(good_sto
     query = run_cli(["query", str(store), "--vars", "status,config_yaml"], tmp_path)
     _one_sentence(query, 2, f"hipstudy: error: {store}: cannot read the store (config_yaml",
                   f"run `hipstudy check {store}`")
+
+
+def test_a_query_reads_only_the_variables_it_filters_and_prints(good_store):
+    # The rows and values of the columns a query uses are those of the whole frame; the
+    # strings it does not use (config_yaml ≈ 150 MB at 10^5 cases) stay unread.
+    from hipstudy.study.query import select_cases
+
+    where = "cup_radius_mm >= 20 and status == 'ok'"
+    ds = open_study(good_store)
+    used = select_cases(ds, where, ["status", "max_penetration", "case_id"])
+    assert not ds.config_yaml.variable._in_memory and not ds.host.variable._in_memory
+    whole = select_cases(open_study(good_store), where)
+    # Columns in table order (status, the results, then the bookkeeping case_id).
+    assert len(used) == 1 and list(used.columns) == ["cup_radius_mm", "status",
+                                                     "max_penetration", "case_id"]
+    pd.testing.assert_frame_equal(used, whole[used.columns])
+    # A config column is not a stored variable: the whole frame, with config values.
+    assert "friction" in select_cases(ds, where, ["status", "friction"]).columns
 
 
 def test_a_bad_status_chunk(good_store, tmp_path):

@@ -39,8 +39,9 @@ class TextArray(BackendArray):
 
 def lazy_text(path: str | Path, name: str, var: xr.Variable) -> xr.Variable:
     """``var`` (a string variable of the store at ``path``, lazily indexed) as a variable
-    of Python ``str`` objects read on access, once (cached); an unreadable chunk raises
-    the one-sentence :class:`~hipstudy.errors.DamagedStoreError` ``open_study`` raises
-    for a numeric one."""
+    of Python ``str`` objects read on access and then kept by that variable (xarray's
+    copies, e.g. a transpose, do not share what it kept: they read again); an unreadable
+    chunk raises the one-sentence :class:`~hipstudy.errors.DamagedStoreError`
+    ``open_study`` raises for a numeric one."""
     data = indexing.MemoryCachedArray(indexing.LazilyIndexedArray(TextArray(path, name, var)))
     return xr.Variable(var.dims, data, var.attrs, var.encoding)

@@ -31,12 +31,17 @@ def _record(layout: StoreLayout, index: tuple[int, int], status: str, run_id: st
         "status": np.asarray(status, dtype=object), "run_id": np.asarray(run_id, dtype=object)})
 
 
-def test_done_tells_pending_flushed_and_unknown_cases_apart(tmp_path):
+def _new_store(tmp_path) -> tuple[StoreLayout, object, CaseWriter]:
+    """An empty store of the SHAPE grid and a writer for it."""
     layout = _layout()
     path = tmp_path / "s.zarr"
     ids = np.asarray([f"{i:016x}" for i in range(12)], dtype=object).reshape(SHAPE)
     create_store(path, layout, ids, {"study": {"name": "t"}, "provenance": {}, "runs": []})
-    writer = CaseWriter(path, layout)
+    return layout, path, CaseWriter(path, layout)
+
+
+def test_done_tells_pending_flushed_and_unknown_cases_apart(tmp_path):
+    layout, path, writer = _new_store(tmp_path)
     writer.add(_record(layout, (0, 1), "ok", "run-a"))
     writer.add(_record(layout, (2, 3), "failed", "run-b"))
     assert writer.done((0, 1)) == ("ok", "run-a")  # pending: from the buffer
@@ -60,11 +65,7 @@ def test_done_tells_pending_flushed_and_unknown_cases_apart(tmp_path):
 
 
 def test_its_memory_of_flushed_cases_is_allocated_up_front(tmp_path):
-    layout = _layout()
-    path = tmp_path / "s.zarr"
-    ids = np.asarray([f"{i:016x}" for i in range(12)], dtype=object).reshape(SHAPE)
-    create_store(path, layout, ids, {"study": {"name": "t"}, "provenance": {}, "runs": []})
-    writer = CaseWriter(path, layout)
+    layout, path, writer = _new_store(tmp_path)
     before = (writer._codes.nbytes, id(writer._codes))
     for index in np.ndindex(*SHAPE):
         writer.add(_record(layout, index, "ok", "run-a"))

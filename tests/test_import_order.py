@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 DRIVER_MODULES = ("hipstudy", "hipstudy.cli", "hipstudy.study", "hipstudy.study.runner",
                   "hipstudy.study.cluster", "hipstudy.study.worker", "hipstudy.study.preload",
@@ -49,21 +52,44 @@ plan (Hydra), run (dask.distributed), simulate (numba, the gait's scipy.interpol
 plot (matplotlib). Their start-up time is a target (issue #15)."""
 
 
-def _store(tmp_path) -> str:
+STORE_ARGS = ["solver.duration_s=0.005", "cluster.n_workers=1"]
+
+
+@pytest.fixture(scope="module")
+def one_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A one-case store of a real (5 ms) run."""
     import os
 
-    store = tmp_path / "one.zarr"
+    folder = tmp_path_factory.mktemp("one")
+    store = folder / "one.zarr"
     done = subprocess.run([sys.executable, "-m", "hipstudy", "run", "--no-progress",
-                           "solver.duration_s=0.005", "cluster.n_workers=1",
-                           f"study.store={store}"], capture_output=True, text=True,
-                          timeout=300, cwd=tmp_path, env=dict(os.environ))
+                           *STORE_ARGS, f"study.store={store}"], capture_output=True,
+                          text=True, timeout=300, cwd=folder, env=dict(os.environ))
     assert done.returncode == 0, done.stderr
-    return str(store)
+    return store
 
 
-def test_status_query_and_wav_do_not_import_hydra_dask_distributed_or_numba(tmp_path) -> None:
-    store = _store(tmp_path)
+DRIVER_LIGHT = ("numba", "scipy.interpolate", "scipy.signal", "hipstudy.pipeline",
+                "hipstudy.solver.integrate")
+"""What the driver of ``hipstudy run`` need not import once the probe's schema is cached
+(:mod:`hipstudy.study.probe`): it validates, plans and writes, the workers simulate."""
+
+
+def test_a_run_with_a_cached_probe_schema_imports_no_kernel_in_the_driver(
+        one_store: Path) -> None:
+    argv = ["run", "--fresh", "--no-progress", *STORE_ARGS, f"study.store={one_store}"]
+    out = _run("import sys\n"
+               "from hipstudy.cli import main\n"
+               f"code = main({argv!r})\n"
+               f"light = {DRIVER_LIGHT!r}\n"
+               "print(code, sorted(h for h in light if any(m == h or m.startswith(h + '.')"
+               " for m in sys.modules)))")
+    assert out.splitlines()[-1] == "0 []", out
+
+
+def test_status_query_and_wav_do_not_import_hydra_dask_distributed_or_numba(
+        one_store: Path, tmp_path: Path) -> None:
+    store = str(one_store)
     query = ["query", store, "--where", "status == 'ok'", "--format", "csv"]
     from hipstudy.study.query import open_study
 

@@ -4,20 +4,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from omegaconf import DictConfig, OmegaConf
 
 from hipstudy.config.identity import case_id
 from hipstudy.config.units import GPA_TO_PA, MM_TO_M
-from hipstudy.config.validate import validate
-from hipstudy.physics.friction import FRICTION_LAWS
-from hipstudy.physics.gait import GaitProfile, constant_profile, csv_profile, iso14242_1_profile
+from hipstudy.config.validate import Section, gait_period, validate
 from hipstudy.physics.geometry import (
     contact_stiffness,
     effective_modulus,
     effective_radius,
     solid_head_mass,
 )
+from hipstudy.physics.options import FRICTION_LAWS
+
+if TYPE_CHECKING:
+    from hipstudy.physics.gait import GaitProfile
 
 
 def output_rows(duration_s: float, sample_rate_hz: float) -> int:
@@ -135,6 +138,8 @@ class Case(CaseSettings):
 
 def build_gait(gait: DictConfig) -> GaitProfile:
     """The :class:`GaitProfile` named by the ``gait`` config group."""
+    from hipstudy.physics.gait import constant_profile, csv_profile, iso14242_1_profile
+
     if gait.name == "iso14242_1":
         return iso14242_1_profile(gait.period_s, gait.flexion_amplitude_deg, gait.load_scale,
                                   gait.get("swing_load_n"))
@@ -177,10 +182,9 @@ def solver_settings(cfg: DictConfig, gait: GaitProfile) -> dict[str, object]:
     """The gait and ``solver.*`` fields of :class:`CaseSettings` (the duration is
     ``solver.duration_s`` or ``solver.cycles`` periods of ``gait``)."""
     sol = cfg.solver
-    duration = sol.duration_s if sol.duration_s is not None else sol.cycles * gait.period_s
     return dict(
         gait=gait,
-        duration_s=float(duration),
+        duration_s=duration_s(sol, gait.period_s),
         sample_rate_hz=float(sol.sample_rate_hz),
         rtol=float(sol.rtol),
         atol_position_m=float(sol.atol_position_m),
@@ -191,6 +195,21 @@ def solver_settings(cfg: DictConfig, gait: GaitProfile) -> dict[str, object]:
         wall_time_limit_s=float(sol.wall_time_limit_s),
         record_cycles=None if sol.record_cycles is None else int(sol.record_cycles),
     )
+
+
+def duration_s(solver: DictConfig, period_s: float) -> float:
+    """A case's simulated time [s]: ``solver.duration_s``, or ``solver.cycles`` gait
+    periods of ``period_s`` [s]."""
+    if solver.duration_s is not None:
+        return float(solver.duration_s)
+    return float(solver.cycles * period_s)
+
+
+def simulated_s(config_yaml: str) -> float:
+    """The simulated time [s] of a resolved case config, without building its case (no
+    kernel or gait table is imported; a CSV gait's file is read for its period)."""
+    cfg = Section(OmegaConf.to_container(OmegaConf.create(config_yaml), resolve=True))
+    return duration_s(cfg.solver, gait_period(cfg.gait))
 
 
 def build_case(cfg: DictConfig) -> Case:

@@ -25,7 +25,6 @@ from hipstudy.config.case import (
 from hipstudy.config.identity import case_id
 from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import validate
-from hipstudy.physics.friction import FRICTION_LAWS
 from hipstudy.physics.gait import GaitProfile, iso14242_1_profile
 from hipstudy.physics.geometry import (
     contact_stiffness,
@@ -33,8 +32,8 @@ from hipstudy.physics.geometry import (
     effective_radius,
     solid_head_mass,
 )
+from hipstudy.physics.options import FRICTION_LAWS, RIM_CONTACT_LAWS
 from hipstudy.physics.spatial import (
-    RIM_CONTACT_LAWS,
     cup_pole,
     iso14242_1_rotations,
     rim_stiffness,

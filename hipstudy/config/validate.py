@@ -20,9 +20,8 @@ from omegaconf.errors import (
 )
 
 from hipstudy.errors import ConfigError
-from hipstudy.physics.friction import FRICTION_LAWS
-from hipstudy.physics.gait import GAIT_NAMES, csv_profile, read_iso_table
-from hipstudy.physics.spatial import RIM_CONTACT_LAWS
+from hipstudy.physics.gait_tables import read_csv_table, read_iso_table
+from hipstudy.physics.options import FRICTION_LAWS, GAIT_NAMES, RIM_CONTACT_LAWS
 from hipstudy.solver.tableaux import TABLEAUX
 
 BOOL_KEYS = ("initial.relative", "analysis.lyapunov", "gait.periodic")
@@ -383,7 +382,8 @@ def gait_period(gait: Section) -> float:
     if gait.name == "csv":
         if gait.is_missing("path"):
             raise ConfigError("gait.path=???: gait=csv needs gait.path=FILE.csv (a CSV profile).")
-        return csv_profile(gait.path, periodic=bool(gait.get("periodic", True))).period_s
+        knots_s, _ = read_csv_table(gait.path, periodic=bool(gait.get("periodic", True)))
+        return float(knots_s[-1])
     return float(gait.get("period_s", 1.0) or 1.0)
 
 

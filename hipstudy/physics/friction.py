@@ -17,8 +17,9 @@ import math
 
 from numba import njit
 
-FRICTION_LAWS = {"none": 0, "coulomb": 1, "stribeck": 2}
-"""Law names and the integer codes the kernel switches on."""
+from hipstudy.physics.options import FRICTION_LAWS
+
+__all__ = ["FRICTION_LAWS"]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

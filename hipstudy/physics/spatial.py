@@ -221,7 +221,7 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import CubicSpline
 
-from hipstudy.physics.gait import read_iso_table
+from hipstudy.physics.gait_tables import read_iso_table
 
 ROTATION_HARMONICS = 8
 """Harmonics kept of the periodic spline through the digitised abduction and rotation
@@ -257,12 +257,6 @@ def rim_stiffness(effective_modulus_pa: float, head_radius_m: float,
     """
     radius = head_radius_m * fillet_radius_m / (head_radius_m + fillet_radius_m)
     return 4.0 / 3.0 * effective_modulus_pa * math.sqrt(radius)
-
-
-RIM_CONTACT_LAWS = ("point", "elliptic")
-"""Rim laws: ``point`` (SPEC §10 literally, R* = R_j r_e/(R_j + r_e), ellipticity
-neglected) or ``elliptic`` (Hertz elliptical contact with both principal relative
-curvatures of head and fillet; module docstring)."""
 
 
 def rim_relative_curvatures(head_radius_m: float, cup_radius_m: float,

@@ -27,7 +27,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 from omegaconf._utils import get_omega_conf_dumper
 
-from hipstudy.config.case import build_gait, output_rows, recorded_rows, solver_settings
+from hipstudy.config.case import duration_s, output_rows, recorded_rows
 from hipstudy.config.compose import Composer
 from hipstudy.config.identity import (
     INPUT_FILE_KEYS,
@@ -48,7 +48,6 @@ from hipstudy.config.validate import (
     validate,
     validate_resolved,
 )
-from hipstudy.physics.gait import GaitProfile
 from hipstudy.study.grid import Grid, GridCase
 
 Path_ = tuple[str, ...]
@@ -192,7 +191,7 @@ class CaseBuilder:
         self._canonical: dict[tuple[str, ...], dict] = {}
         self._templates: dict[tuple, tuple[list[str], list[int]]] = {}
         self._texts: dict[tuple[str, str], str] = {}
-        self._gaits: dict[str, GaitProfile] = {}
+        self._periods: dict[str, float] = {}
         self._digests: dict[str, str] = {}
         self.composed = 0
         """Cases that took the composed path (a fallback; see the module docstring)."""
@@ -350,29 +349,26 @@ class CaseBuilder:
 
     def _time_rows(self, resolved: dict) -> tuple[tuple[int, int], float]:
         """The kept rows (first, stop) and ``solver.sample_rate_hz`` [Hz] of a case."""
-        gait = self._gait(resolved["gait"])
-        settings = solver_settings(Section(resolved), gait)
-        rate = settings["sample_rate_hz"]
-        rows = recorded_rows(output_rows(settings["duration_s"], rate),
-                             settings["record_cycles"], gait.period_s, rate)
+        solver = Section(resolved).solver
+        period = self._gait_period(Section(resolved["gait"], "gait."))
+        rate = float(solver.sample_rate_hz)
+        record = None if solver.record_cycles is None else int(solver.record_cycles)
+        rows = recorded_rows(output_rows(duration_s(solver, period), rate), record, period,
+                             rate)
         return (rows.start, rows.stop), rate
 
     def composed_config(self, case: GridCase) -> DictConfig:
         """The composed (unvalidated) OmegaConf config of ``case``, the slow way."""
         return self._composer(case.overrides, validated=False)
 
-    def _gait(self, gait: dict) -> GaitProfile:
-        """The gait profile of a resolved ``gait`` section (built once per distinct one)."""
-        key = json.dumps(gait, sort_keys=True, default=str)
-        if key not in self._gaits:
-            self._gaits[key] = build_gait(Section(gait, "gait."))
-        return self._gaits[key]
-
     def _gait_period(self, gait: Section) -> float:
         """:func:`~hipstudy.config.validate.gait_period`, a CSV profile read once."""
-        if gait.name == "csv" and not gait.is_missing("path"):
-            return self._gait(gait.data).period_s
-        return gait_period(gait)
+        if gait.name != "csv" or gait.is_missing("path"):
+            return gait_period(gait)
+        key = json.dumps(gait.data, sort_keys=True, default=str)
+        if key not in self._periods:
+            self._periods[key] = gait_period(gait)
+        return self._periods[key]
 
     def _digest(self, path: str) -> str:
         if path not in self._digests:

@@ -29,7 +29,8 @@ from hipstudy.study.definition import StudyDefinition
 from hipstudy.study.grid import Grid, GridCase, build_grid, split_overrides, zip_coordinates
 from hipstudy.study.objectstore import location
 from hipstudy.study.preload import PROBE_DURATION_S
-from hipstudy.study.store import StoreLayout, VariableSpec, schema_of
+from hipstudy.study.probe import cached_schema
+from hipstudy.study.store import StoreLayout, VariableSpec
 
 DURATION_ENV = "HIPSTUDY_DURATION_S"
 """Environment variable that sets every planned case's ``solver.duration_s`` [s] (quick
@@ -435,9 +436,7 @@ def _is_group(axis: object) -> bool:
 
 
 def probe_schema(plan: StudyPlan) -> tuple[dict[str, VariableSpec], dict[str, int]]:
-    """Simulate the tiny probe case; its variables, dims and the sizes of other dims."""
-    from hipstudy.pipeline import simulate
-
-    ds = simulate(OmegaConf.create(plan.probe_yaml), analyse=plan.analyse)
-    other = {d: n for d, n in ds.sizes.items() if d not in ("time", "peak")}
-    return schema_of(ds), other
+    """The tiny probe case's variables, dims and the sizes of other dims: simulated, or
+    from the cache when everything that decides them is unchanged
+    (:func:`~hipstudy.study.probe.cached_schema`)."""
+    return cached_schema(plan.probe_yaml, plan.analyse)

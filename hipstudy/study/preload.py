@@ -23,7 +23,9 @@ import fcntl
 import getpass
 import os
 import socket
+import sys
 import tempfile
+import time
 from pathlib import Path
 
 CACHE_ENV = "NUMBA_CACHE_DIR"
@@ -54,11 +56,10 @@ def local_numba_cache() -> Path:
                                     socket.gethostname())
     folder = Path(os.environ[CACHE_ENV])
     folder.mkdir(parents=True, exist_ok=True)
-    try:
+    if "numba" in sys.modules:  # numba reads its config when imported; re-read it
         from numba.core import config
-    except ImportError:
-        return folder
-    config.reload_config()
+
+        config.reload_config()
     return folder
 
 
@@ -89,6 +90,19 @@ def warm(probe_yaml: str | None = None, analyse: bool = True) -> None:
             simulate(cfg, analyse=analyse)
         finally:
             fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def timed_probe(probe_yaml: str, analyse: bool) -> float:
+    """Wall time [s] of simulating (and analysing) the probe case once, kernels warm: what a
+    study scales to estimate its cases (:func:`hipstudy.study.runner.estimate_case_s`)."""
+    from omegaconf import OmegaConf
+
+    from hipstudy.pipeline import simulate
+
+    cfg = OmegaConf.create(probe_yaml)
+    start = time.perf_counter()
+    simulate(cfg, analyse=analyse)
+    return time.perf_counter() - start
 
 
 TASK_MODULES = ("hipstudy.study.worker",)

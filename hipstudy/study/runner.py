@@ -49,10 +49,9 @@ from pathlib import Path
 import numpy as np
 import zarr
 from distributed import CancelledError, Client, KilledWorker, as_completed
-from omegaconf import OmegaConf
 from tqdm import tqdm
 
-from hipstudy.config import build_case
+from hipstudy.config.case import simulated_s
 from hipstudy.errors import ConfigError, DiskFullError, StoreError
 from hipstudy.study.cluster import (
     NO_WORKERS_TIMEOUT_S,
@@ -85,7 +84,14 @@ from hipstudy.study.store import (
     store_attrs,
     update_attrs,
 )
-from hipstudy.study.worker import CaseTask, WarmUp, failure_record, kept_result, run_cases
+from hipstudy.study.worker import (
+    CaseTask,
+    WarmUp,
+    failure_record,
+    kept_result,
+    probe_seconds,
+    run_cases,
+)
 
 MIN_TASK_S = 0.05
 """Cases estimated shorter than this [s] are grouped into tasks of about this length."""
@@ -349,22 +355,20 @@ def batch_size(cluster: dict, case_s: float, n_cases: int, n_workers: int) -> in
     return max(1, min(wanted, most))
 
 
-def estimate_case_s(plan: StudyPlan) -> float:
-    """An upper estimate of one case's simulation and analysis time on this host [s].
+def estimate_case_s(client: Client, plan: StudyPlan) -> float:
+    """An upper estimate of one case's simulation and analysis time on the workers [s].
 
-    The probe case (kernels already compiled by :func:`probe_schema`) is timed and
-    scaled by the longest case's simulated time over the probe's: its fixed costs
-    scale too, so short cases are never underestimated.
+    The probe case, timed warm by each worker's :class:`~hipstudy.study.worker.WarmUp`
+    (the slowest worker's time), scaled by the longest case's simulated time over the
+    probe's: its fixed costs scale too, so short cases are never underestimated. NaN if no
+    worker timed it (then every case is its own task).
     """
-    from hipstudy.pipeline import simulate
-
-    probe = OmegaConf.create(plan.probe_yaml)
-    start = time.perf_counter()
-    simulate(probe, analyse=plan.analyse)
-    elapsed = time.perf_counter() - start
-    longest = max(build_case(OmegaConf.create(c.config_yaml)).duration_s
-                  for c in (plan.cases[0], plan.cases[-1]))
-    return elapsed * max(1.0, longest / build_case(probe).duration_s)
+    timings = [t for t in client.run(probe_seconds, on_error="ignore").values()
+               if isinstance(t, float) and math.isfinite(t)]
+    if not timings:
+        return math.nan
+    longest = max(simulated_s(plan.cases[i].config_yaml) for i in (0, len(plan.cases) - 1))
+    return max(timings) * max(1.0, longest / simulated_s(plan.probe_yaml))
 
 
 def _lost(task: CaseTask, exc: BaseException) -> str:
@@ -375,8 +379,8 @@ def _lost(task: CaseTask, exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
-def _execute(client: Client, plan: StudyPlan, tasks: Sequence[CaseTask], summary: RunSummary,
-             progress: bool, case_s: float) -> str | None:
+def _execute(client: Client, plan: StudyPlan, tasks: Sequence[CaseTask],
+             summary: RunSummary, progress: bool) -> str | None:
     """Run ``tasks``, tallying into ``summary`` and committing the cases' records (flushed
     in batches, and whatever is gathered when it ends in any way); the give-up message if
     no worker was left for ``cluster.no_workers_timeout_s`` (see :func:`_completed`).
@@ -387,6 +391,7 @@ def _execute(client: Client, plan: StudyPlan, tasks: Sequence[CaseTask], summary
     :func:`_in_flight_limit` at a time (a study of 10^5 cases never holds 10^5 tasks).
     """
     client.register_plugin(WarmUp(plan.probe_yaml, plan.analyse))
+    case_s = estimate_case_s(client, plan)
     size = batch_size(plan.cluster, case_s, len(tasks), len(client.nthreads()))
     summary.batch_size = size
     start = time.perf_counter()
@@ -703,7 +708,6 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
                                "failed": 0, "skipped": summary.skipped}, lock.check)
             summary.elapsed_s = time.perf_counter() - start
             return summary
-        case_s = estimate_case_s(plan)
         with dask_client(plan.cluster, len(pending)) as client:
             if exists and fresh:
                 remove_store(plan.store)
@@ -725,7 +729,7 @@ def run_study(plan: StudyPlan, fresh: bool = False, progress: bool = True,
             state = "interrupted"
             try:
                 gave_up = _execute(client, plan, PendingTasks(plan, layout, pending, run_id),
-                                   summary, progress, case_s)
+                                   summary, progress)
                 state = "done"
                 if gave_up:
                     state = "no workers"

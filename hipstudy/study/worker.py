@@ -11,6 +11,7 @@ worker process, never pickled.
 from __future__ import annotations
 
 import json
+import math
 import socket
 import time
 from dataclasses import dataclass
@@ -21,7 +22,7 @@ from distributed.diagnostics.plugin import WorkerPlugin
 from omegaconf import OmegaConf
 
 from hipstudy.study.objectstore import location
-from hipstudy.study.preload import warm
+from hipstudy.study.preload import timed_probe, warm
 from hipstudy.study.provenance import utc_now
 from hipstudy.study.store import (
     BOOKKEEPING,
@@ -50,10 +51,19 @@ class WarmUp(WorkerPlugin):
     def __init__(self, probe_yaml: str, analyse: bool):
         self.probe_yaml = probe_yaml
         self.analyse = analyse
+        self.probe_s = math.nan
 
     def setup(self, worker: object) -> None:
-        """Simulate the probe case once in this worker process (numba cache on local disk)."""
+        """Simulate the probe case in this worker process (numba cache on local disk), then
+        time it once warm (:attr:`probe_s` [s], read by :func:`probe_seconds`)."""
         warm(self.probe_yaml, self.analyse)
+        self.probe_s = timed_probe(self.probe_yaml, self.analyse)
+
+
+def probe_seconds(dask_worker: object) -> float:
+    """The warm probe time [s] this worker's :class:`WarmUp` measured (NaN without one); run
+    on every worker with ``client.run``."""
+    return float(getattr(dask_worker.plugins.get(WarmUp.name), "probe_s", math.nan))
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,8 @@ def test_disk_full_mid_run_is_one_sentence_and_closes_the_run(tmp_path, monkeypa
     store = tmp_path / "full.zarr"
     real = runner_module._execute
 
-    def execute_then_fill_the_disk(client, plan, tasks, summary, progress, case_s):
-        real(client, plan, tasks[:1], summary, progress, case_s)  # one case done
+    def execute_then_fill_the_disk(client, plan, tasks, summary, progress):
+        real(client, plan, tasks[:1], summary, progress)  # one case done
         raise OSError(errno.ENOSPC, "No space left on device", str(store / "status"))
 
     monkeypatch.setattr(runner_module, "_execute", execute_then_fill_the_disk)

@@ -37,6 +37,7 @@ def http_port():
     server.shutdown()
 
 
+@pytest.mark.slow  # waits out the 10 s handshake bound (PROBE_TIMEOUT_S); CI runs it
 def test_an_http_port_is_not_a_scheduler(http_port, tmp_path):
     store = tmp_path / "s.zarr"
     start = time.monotonic()
@@ -67,6 +68,7 @@ def test_malformed_address_is_one_sentence(address, tmp_path):
     assert not (tmp_path / "s.zarr").exists()
 
 
+@pytest.mark.slow  # a real scheduler, a killed worker and a 3 s wait: ~14 s; CI runs it
 def test_a_scheduler_without_workers_is_a_bounded_wait(dask_processes, tmp_path):
     cluster = dask_processes(1)
     cluster.kill_worker(0)

@@ -13,8 +13,10 @@ import xarray as xr
 import hipstudy
 
 REPO = Path(__file__).resolve().parents[2]
-SHORT = ["solver.duration_s=0.05", "cluster.n_workers=2"]
-"""50 ms per case (2501 samples at 50 kHz): enough for a 20 ms spectrogram and peaks."""
+SHORT = ["solver.duration_s=0.05", "cluster.n_workers=1"]
+"""50 ms per case (2501 samples at 50 kHz): enough for a 20 ms spectrogram and peaks. One
+worker: the 4 cases take ~0.6 s, a second worker ~5 CPU-s to start and warm (parallel
+writers are tested with :func:`tests.study.conftest.grid_store`)."""
 
 
 def run_cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess:

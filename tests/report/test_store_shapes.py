@@ -122,7 +122,7 @@ def test_bifurcation_diagram_of_a_swept_axis(tmp_path: Path) -> None:
 
     store = tmp_path / "sections.zarr"
     # A 10 ms gait period: 4 cycles in 40 ms, so every case keeps a 4-point section.
-    done = run_cli(["run", "-m", "--no-progress", "cluster.n_workers=2", "gait.period_s=0.01",
+    done = run_cli(["run", "-m", "--no-progress", "cluster.n_workers=1", "gait.period_s=0.01",
                     "solver.cycles=4", "implant.clearance_mm=0.05,0.03", "initial=top_relative",
                     f"study.store={store}"], tmp_path)
     assert done.returncode == 0, done.stderr

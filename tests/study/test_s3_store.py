@@ -147,6 +147,8 @@ def test_rerun_of_an_s3_store_skips_every_case(stores):
     assert [r["state"] for r in runs] == ["done", "done"]
 
 
+@pytest.mark.slow  # a rerun of the damaged case on S3, ~30 s; the local check/repair tests
+# (tests/study/test_damaged_store.py) stay in the default suite; CI runs this one
 def test_check_names_a_damaged_s3_case_and_repair_reruns_it(stores, capsys):
     # A copy of the S3 store (the module's store stays whole for the other tests), with
     # the series object of its case 1 deleted, as a lost or expired object would be.

@@ -12,7 +12,7 @@ from tests.study.conftest import run_cli
 
 def _run(tmp_path, studies_dir, name, value):
     store = tmp_path / f"{name}.zarr"
-    done = run_cli(["run", "--study", "grid2x2", "--no-progress", "cluster.n_workers=2",
+    done = run_cli(["run", "--study", "grid2x2", "--no-progress", "cluster.n_workers=1",
                     f"study.time_series={value}", f"study.store={store}"], tmp_path,
                    studies_dir)
     assert done.returncode == 0, done.stderr

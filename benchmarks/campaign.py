@@ -18,7 +18,10 @@ Usage::
 
 Timing: ``compute`` runs from the first task submitted to the last committed, after the
 cluster start and the numba warm-up (fixed costs reported apart as ``startup``).
-Efficiency = T(1 worker) / (2 T(2 workers)) on ``compute``.
+Efficiency = T(1 worker) / (2 T(2 workers)) on ``compute``. The same cases are also run
+without dask, in one process and then split between two processes at once
+(:func:`machine_ceiling`): the efficiency the host itself allows, printed beside the
+clusters' and as their share of it.
 
 ``--task-stream`` adds, per worker and on the workers' own clocks (:class:`TaskClock`),
 when its first task arrived and started after the submission, the mean gap between its
@@ -336,6 +339,57 @@ def measure(n_workers: int, n_cases: int, duration_s: float, analyse: bool,
     }
 
 
+CEILING_SCRIPT = """
+import sys, time
+from hipstudy.study.preload import local_numba_cache
+local_numba_cache()
+import hipstudy
+from hipstudy.config import compose
+radii, duration, analyse = sys.argv[1].split(","), sys.argv[2], sys.argv[3] == "1"
+configs = [compose([f"implant.cup_radius_mm={r}", f"solver.duration_s={duration}"])
+           for r in radii]  # composed before the clock, as the study's workers get them
+hipstudy.simulate(configs[0], analyse=analyse)  # kernels loaded; wait for the signal
+print("ready", flush=True)
+sys.stdin.readline()
+start = time.perf_counter()
+for cfg in configs:
+    hipstudy.simulate(cfg, analyse=analyse)
+print(time.perf_counter() - start, flush=True)
+"""
+
+
+def _simulate_apart(shares: list[list[str]], duration_s: float, analyse: bool) -> float:
+    """Wall time [s] of processes simulating their ``shares`` of the cases at once, with
+    no dask: each is started and warm before a common start signal; the slowest's time."""
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    procs = [subprocess.Popen([sys.executable, "-c", CEILING_SCRIPT, ",".join(share),
+                               str(duration_s), "1" if analyse else "0"], env=env, text=True,
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+             for share in shares]
+    for proc in procs:
+        if proc.stdout.readline().strip() != "ready":
+            raise RuntimeError("the ceiling process did not start")
+    for proc in procs:
+        proc.stdin.write("go\n")
+        proc.stdin.flush()
+    times = [float(proc.communicate()[0].strip()) for proc in procs]
+    return max(times)
+
+
+def machine_ceiling(n_cases: int, duration_s: float, analyse: bool) -> dict:
+    """The best 1 -> 2 parallel efficiency this host allows for these cases, without dask.
+
+    The benchmark's cases simulated in one process, then split between two processes
+    running at once: T(1) / (2 T(2)) below 1 is the host's own (two busy cores slow each
+    other, e.g. shared caches or one physical core behind two vCPUs), a bound no scheduler
+    can beat. The cluster efficiencies are also given as a share of it.
+    """
+    radii = [f"{r:.4g}" for r in np.linspace(25.0, 16.0, n_cases)]
+    one = _simulate_apart([radii], duration_s, analyse)
+    two = _simulate_apart([radii[0::2], radii[1::2]], duration_s, analyse)
+    return {"one_process_s": one, "two_processes_s": two, "efficiency": one / (2 * two)}
+
+
 def scale(n_cases: int, duration_s: float, analyse: bool, folder: Path) -> dict:
     """One ``n_cases`` grid end to end on the embedded cluster (all cores)."""
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -423,8 +477,9 @@ def main(argv: list[str] | None = None) -> int:
                                         task_stream=args.task_stream))
             efficiency[kind] = pair[0]["compute_s"] / (2 * pair[1]["compute_s"])
             rows += pair
+    ceiling = machine_ceiling(args.cases, args.duration_s, analyse)
     one = rows[0]
-    result = {"runs": rows, "parallel_efficiency": efficiency,
+    result = {"runs": rows, "parallel_efficiency": efficiency, "machine_ceiling": ceiling,
               "dask_task_overhead_s": overhead,
               "load_average_1min": os.getloadavg()[0], "cpu_count": os.cpu_count(),
               "efficiency_target": EFFICIENCY_TARGET, "overhead_target": OVERHEAD_TARGET,
@@ -444,9 +499,13 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['dask_s_per_case']:>7.3f} {r['store_mb_per_case']:>8.2f}")
     print(f"host load average {result['load_average_1min']:.2f} on {os.cpu_count()} cores "
           "(other processes skew the 2-worker figures)")
+    print(f"this host without dask: {args.cases} cases in one process "
+          f"{ceiling['one_process_s']:.2f} s, split between two at once "
+          f"{ceiling['two_processes_s']:.2f} s: ceiling {ceiling['efficiency']:.1%}")
     for kind, value in efficiency.items():
         print(f"parallel efficiency 1 -> 2 workers, {kind}: {value:.1%} (target >= "
-              f"{EFFICIENCY_TARGET:.0%})")
+              f"{EFFICIENCY_TARGET:.0%}); {value / ceiling['efficiency']:.1%} of this "
+              "host's ceiling")
     if overhead is not None:
         print(f"dask cost per task (no-op tasks, external scheduler, 1 worker): "
               f"{overhead * 1e3:.2f} ms")

@@ -80,8 +80,14 @@ def simulate_schema(probe_yaml: str, analyse: bool
 
 
 def _encode(schema: dict[str, VariableSpec], other: dict[str, int]) -> str:
+    # In the Dataset's order: the time series' order is the store's channel order.
     return json.dumps({"schema": {name: spec.to_dict() for name, spec in schema.items()},
-                       "other_sizes": other}, sort_keys=True)
+                       "other_sizes": other})
+
+
+def _same(a: tuple[dict, dict], b: tuple[dict, dict]) -> bool:
+    """Equal, and in the same order (dict equality ignores the order)."""
+    return all(list(x.items()) == list(y.items()) for x, y in zip(a, b, strict=True))
 
 
 def _decode(text: str) -> tuple[dict[str, VariableSpec], dict[str, int]]:
@@ -96,7 +102,8 @@ def cached_schema(probe_yaml: str, analyse: bool
     """:func:`simulate_schema`, served from the cache when :func:`probe_key` matches.
 
     A missing or unreadable cache file means simulating; the result is stored only if it
-    survives the JSON round trip unchanged, so what is served equals what was computed.
+    survives the JSON round trip unchanged, order included, so what is served equals what
+    was computed: the order of the time series is the order of the store's channels.
     """
     folder = local_numba_cache() / CACHE_FOLDER
     path = folder / f"{probe_key(probe_yaml, analyse)}.json"
@@ -106,7 +113,7 @@ def cached_schema(probe_yaml: str, analyse: bool
         pass
     schema, other = simulate_schema(probe_yaml, analyse)
     text = _encode(schema, other)
-    if _decode(text) != (schema, other):
+    if not _same(_decode(text), (schema, other)):
         return schema, other
     _write_atomically(folder, path, text)
     return schema, other

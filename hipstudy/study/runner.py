@@ -74,6 +74,7 @@ from hipstudy.study.provenance import (
 from hipstudy.study.store import (
     CaseWriter,
     StoreLayout,
+    channels,
     check_store,
     create_store,
     is_half_created,
@@ -248,6 +249,13 @@ def _describe_conflict(stored: dict, layout: StoreLayout, plan: StudyPlan,
             k for k in new["variables"] if old["variables"][k] != new["variables"][k])
         return (f"it was written with another result schema (variables differ: "
                 f"{', '.join(changed[:5])})")
+    # Time series are channels of one array by position: another order would write each
+    # case's values under another variable's name.
+    old_series = [k for k, (dims, _) in old["variables"].items() if "time" in dims]
+    if old_series != channels(layout):
+        return (f"its time series are stored in another channel order "
+                f"({', '.join(old_series[:4])}, ...; this run {', '.join(channels(layout)[:4])}"
+                ", ...)")
     planned = plan.case_ids()
     # Compare element by element as booleans: np.argwhere finds nothing on a 0-d array,
     # which once let a one-case store of another config pass as this run's.

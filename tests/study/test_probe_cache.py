@@ -36,9 +36,10 @@ def test_a_cached_schema_equals_the_simulated_one(cache_dir: Path) -> None:
     files = list((cache_dir / probe.CACHE_FOLDER).glob("*.json"))
     assert [f.stem for f in files] == [probe.probe_key(probe_yaml, True)]
     served = probe.cached_schema(probe_yaml, True)       # read back
-    # Exact equality: dims, kinds and every attribute value survive the JSON round trip.
-    assert first == fresh
-    assert served == fresh
+    # Exact equality, order included (the time series' order is the store's channel
+    # order): dims, kinds and every attribute value survive the JSON round trip.
+    for got in (first, served):
+        assert [list(part.items()) for part in got] == [list(part.items()) for part in fresh]
     assert len(fresh[0]) > 20 and "max_penetration" in fresh[0]
 
 
@@ -47,8 +48,8 @@ def test_a_damaged_cache_file_is_recomputed(cache_dir: Path) -> None:
     expected = probe.cached_schema(probe_yaml, True)
     path = cache_dir / probe.CACHE_FOLDER / f"{probe.probe_key(probe_yaml, True)}.json"
     path.write_text('{"schema": {"max_penetration": {"dims"')   # a torn write
-    assert probe.cached_schema(probe_yaml, True) == expected
-    assert probe._decode(path.read_text()) == expected          # rewritten whole
+    assert probe._same(probe.cached_schema(probe_yaml, True), expected)
+    assert probe._same(probe._decode(path.read_text()), expected)   # rewritten whole
 
 
 def test_the_key_covers_config_analysis_and_input_file_bytes(tmp_path: Path) -> None:
@@ -77,3 +78,31 @@ def test_the_package_digest_changes_with_any_source_byte_not_with_bytecode(
     source = copy / "physics" / "contact.py"
     source.write_text(source.read_text() + "\n# an edited line\n")
     assert probe.package_digest.__wrapped__(copy) != original
+
+
+def test_a_store_whose_channels_are_in_another_order_is_refused() -> None:
+    """A resumed store's series channels are positions in one array: a plan whose series
+    come in another order would write each case's values under another variable's name
+    (a cached schema in sorted order did, until the cache kept the Dataset's order)."""
+    import json
+
+    from hipstudy.study import plan_study
+    from hipstudy.study.definition import StudyDefinition
+    from hipstudy.study.plan import layout_of, probe_schema
+    from hipstudy.study.runner import _describe_conflict
+    from hipstudy.study.store import channels, is_series
+
+    plan = plan_study(StudyDefinition("order"), ["solver.duration_s=0.002"])
+    schema, other = probe_schema(plan)
+    layout = layout_of(plan, schema, other)
+    stored = {"layout": json.loads(json.dumps(layout.fingerprint()))}   # as in zarr attrs
+    assert _describe_conflict(stored, layout, plan, plan.case_ids()) is None
+    series = [name for name, spec in schema.items() if is_series(spec)]
+    swapped = dict(schema)
+    swapped[series[0]], swapped[series[1]] = schema[series[1]], schema[series[0]]
+    swapped = {(series[1] if n == series[0] else series[0] if n == series[1] else n):
+               spec for n, spec in swapped.items()}
+    other_order = layout_of(plan, swapped, other)
+    assert channels(other_order)[:2] == [series[1], series[0]]
+    conflict = _describe_conflict(stored, other_order, plan, plan.case_ids())
+    assert conflict is not None and "another channel order" in conflict

@@ -178,13 +178,12 @@ def contact_settings(cfg: DictConfig) -> dict[str, object]:
     )
 
 
-def solver_settings(cfg: DictConfig, gait: GaitProfile) -> dict[str, object]:
-    """The gait and ``solver.*`` fields of :class:`CaseSettings` (the duration is
-    ``solver.duration_s`` or ``solver.cycles`` periods of ``gait``)."""
+def solver_settings(cfg: DictConfig, period_s: float) -> dict[str, object]:
+    """The ``solver.*`` fields of :class:`CaseSettings` (the duration is
+    ``solver.duration_s`` or ``solver.cycles`` gait periods of ``period_s`` [s])."""
     sol = cfg.solver
     return dict(
-        gait=gait,
-        duration_s=duration_s(sol, gait.period_s),
+        duration_s=duration_s(sol, period_s),
         sample_rate_hz=float(sol.sample_rate_hz),
         rtol=float(sol.rtol),
         atol_position_m=float(sol.atol_position_m),
@@ -216,6 +215,7 @@ def build_case(cfg: DictConfig) -> Case:
     """Validate ``cfg`` and derive the SI :class:`Case` (stiffness, mass, initial state)."""
     validate(cfg)
     ini = cfg.initial
+    gait = build_gait(cfg.gait)
     cup, clearance, head, modulus, mass = cap_geometry(cfg)
     scale = clearance if ini.relative else MM_TO_M
     return Case(
@@ -227,7 +227,8 @@ def build_case(cfg: DictConfig) -> Case:
         initial_state=(ini.x_mm * scale, ini.y_mm * scale, float(ini.vx_m_s), float(ini.vy_m_s)),
         case_id=case_id(cfg),
         **contact_settings(cfg),
-        **solver_settings(cfg, build_gait(cfg.gait)),
+        gait=gait,
+        **solver_settings(cfg, gait.period_s),
     )
 
 

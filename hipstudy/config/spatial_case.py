@@ -228,6 +228,7 @@ def build_spatial_case(cfg: DictConfig) -> SpatialCase:
     fillet = imp.rim_radius_mm * MM_TO_M
     scale = clearance if ini.relative else MM_TO_M
     separation = float(gait.microseparation_mm) * MM_TO_M
+    profile = build_gait(gait)
     return SpatialCase(
         cup_radius_m=cup,
         clearance_m=clearance,
@@ -258,5 +259,6 @@ def build_spatial_case(cfg: DictConfig) -> SpatialCase:
         max_penetration_m=float(sol.max_penetration_mm) * MM_TO_M,
         case_id=case_id(cfg),
         **contact_settings(cfg),
-        **solver_settings(cfg, build_gait(gait)),
+        gait=profile,
+        **solver_settings(cfg, profile.period_s),
     )

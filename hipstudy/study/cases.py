@@ -27,7 +27,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 from omegaconf._utils import get_omega_conf_dumper
 
-from hipstudy.config.case import duration_s, output_rows, recorded_rows
+from hipstudy.config.case import output_rows, recorded_rows, solver_settings
 from hipstudy.config.compose import Composer
 from hipstudy.config.identity import (
     INPUT_FILE_KEYS,
@@ -349,12 +349,11 @@ class CaseBuilder:
 
     def _time_rows(self, resolved: dict) -> tuple[tuple[int, int], float]:
         """The kept rows (first, stop) and ``solver.sample_rate_hz`` [Hz] of a case."""
-        solver = Section(resolved).solver
         period = self._gait_period(Section(resolved["gait"], "gait."))
-        rate = float(solver.sample_rate_hz)
-        record = None if solver.record_cycles is None else int(solver.record_cycles)
-        rows = recorded_rows(output_rows(duration_s(solver, period), rate), record, period,
-                             rate)
+        settings = solver_settings(Section(resolved), period)
+        rate = settings["sample_rate_hz"]
+        rows = recorded_rows(output_rows(settings["duration_s"], rate),
+                             settings["record_cycles"], period, rate)
         return (rows.start, rows.stop), rate
 
     def composed_config(self, case: GridCase) -> DictConfig:

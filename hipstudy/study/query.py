@@ -381,11 +381,9 @@ def _needed_variables(ds: xr.Dataset, where: str | None,
         return None
     names = set(columns)
     if where:
-        if len(where) > MAX_FILTER_CHARS:
-            return None
         try:
-            tree = ast.parse(where.strip(), mode="eval")
-        except Exception:  # noqa: BLE001 - the whole frame's path says why
+            tree = _parsed_filter(where, "--where")
+        except (StoreError, ValueError):  # the whole frame's path says why
             return None
         names |= {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
     dims = grid_dims(ds)
@@ -412,6 +410,26 @@ MAX_FILTER_CHARS = 2000
 few dozen; 5000 terms (20 000 characters) exhaust Python's parser (RecursionError)."""
 
 
+def _parsed_filter(where: str, option: str) -> ast.Expression:
+    """``where`` parsed as one Python expression.
+
+    Raises
+    ------
+    StoreError
+        Longer than :data:`MAX_FILTER_CHARS`, or a syntax error.
+    """
+    if len(where) > MAX_FILTER_CHARS:
+        raise StoreError(f"{option} {where[:40]!r}...: is {len(where)} characters long; a "
+                         f"filter has at most {MAX_FILTER_CHARS} (select with fewer terms, "
+                         "e.g. cup_radius_mm in [16, 20, 25]).")
+    try:
+        return ast.parse(where.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise StoreError(f"{option} {where!r} is not a valid selection (syntax error at "
+                         f"column {exc.offset}); write e.g. \"friction == 'dry' and "
+                         "cup_radius_mm >= 16\".") from None
+
+
 def check_filter(where: str, columns: list[str], option: str) -> None:
     """Refuse a filter that is not a data-only expression over ``columns``.
 
@@ -420,17 +438,7 @@ def check_filter(where: str, columns: list[str], option: str) -> None:
     StoreError
         A syntax error, a construct outside :data:`FILTER_NODES`, or an unknown name.
     """
-    if len(where) > MAX_FILTER_CHARS:
-        raise StoreError(f"{option} {where[:40]!r}...: is {len(where)} characters long; a "
-                         f"filter has at most {MAX_FILTER_CHARS} (select with fewer terms, "
-                         "e.g. cup_radius_mm in [16, 20, 25]).")
-    try:
-        tree = ast.parse(where.strip(), mode="eval")
-    except SyntaxError as exc:
-        raise StoreError(f"{option} {where!r} is not a valid selection (syntax error at "
-                         f"column {exc.offset}); write e.g. \"friction == 'dry' and "
-                         "cup_radius_mm >= 16\".") from None
-    for node in ast.walk(tree):
+    for node in ast.walk(_parsed_filter(where, option)):
         if not isinstance(node, FILTER_NODES):
             raise StoreError(f"{option} {where!r} is not a valid selection: "
                              f"{type(node).__name__} is not allowed (a filter compares "

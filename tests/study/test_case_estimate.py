@@ -27,6 +27,10 @@ class Workers:
         return dict(self.times)
 
 
+REL = 1e-12
+"""Tolerance of the estimates: one product and one quotient of floats (a few ulp)."""
+
+
 def _plan(overrides: list[str]):
     return plan_study(StudyDefinition("estimate"), overrides, multirun=True)
 
@@ -36,14 +40,14 @@ def test_the_slowest_workers_probe_is_scaled_by_the_longest_case() -> None:
     workers = Workers({"tcp://a": 0.004, "tcp://b": 0.006, "tcp://c": math.nan})
     # 0.006 s for the 2 ms probe, the longest case 40 ms: 20 times the probe.
     assert estimate_case_s(workers, plan) == pytest.approx(0.006 * 0.04 / PROBE_DURATION_S,
-                                                           rel=1e-12)
+                                                           rel=REL)
 
 
 def test_cycles_count_in_gait_periods() -> None:
     plan = _plan(["solver.duration_s=null", "solver.cycles=2", "gait.period_s=0.5"])
     # 2 cycles of 0.5 s: 1 s simulated, 500 times the probe.
     assert estimate_case_s(Workers({"tcp://a": 0.002}), plan) == pytest.approx(
-        0.002 * 1.0 / PROBE_DURATION_S, rel=1e-12)
+        0.002 * 1.0 / PROBE_DURATION_S, rel=REL)
 
 
 def test_no_timing_means_one_case_per_task() -> None:

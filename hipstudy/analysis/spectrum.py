@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from math import ceil
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+from scipy import fft as sp_fft
 from scipy import interpolate, signal
 
 DEFAULT_BAND_HZ = (300.0, 10000.0)
@@ -144,6 +146,45 @@ def _is_silent(values: np.ndarray) -> bool:
     return peak == 0.0 or float(np.std(values)) <= SILENCE_RTOL * peak
 
 
+def welch_psd(
+    x: np.ndarray, rate_hz: float, window: np.ndarray, noverlap: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch PSD [unit^2/Hz] of a uniformly sampled series, all segments at once.
+
+    The estimate of ``scipy.signal.welch(x, rate_hz, window, len(window), noverlap,
+    detrend="constant", scaling="density")`` (``tests/analysis/test_spectrum.py`` checks it
+    to 1e-12 of the peak): each segment's mean removed, windowed, its periodogram averaged.
+    The segments are strided views of ``x`` transformed by one ``rfft`` along their axis;
+    scipy's ``ShortTimeFFT``, behind ``welch``, transforms and detrends them one at a time,
+    which took 2.6 times as long on a one-cycle case (1.9 ms against 0.73 ms for 50 001
+    samples in 5 000-sample segments).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Samples [unit], shape (n,), ``n >= len(window)``.
+    rate_hz : float
+        Sampling rate [Hz].
+    window : numpy.ndarray
+        The segment's window; its length is the segment length.
+    noverlap : int
+        Samples shared by consecutive segments, ``0 <= noverlap < len(window)``.
+
+    Returns
+    -------
+    frequencies_hz, psd : numpy.ndarray
+        ``rfftfreq`` of the segment [Hz] and the PSD at them [unit^2/Hz].
+    """
+    nperseg = window.size
+    segments = sliding_window_view(x, nperseg)[:: nperseg - noverlap]
+    detrended = segments - segments.mean(axis=-1, keepdims=True)
+    spectra = sp_fft.rfft(detrended * window, axis=-1)
+    psd = (spectra.real**2 + spectra.imag**2).mean(axis=0) / (rate_hz * np.sum(window**2))
+    # One-sided: every bin but DC (and Nyquist for an even length) holds both signs.
+    psd[1 : psd.size - (nperseg % 2 == 0)] *= 2.0
+    return sp_fft.rfftfreq(nperseg, 1.0 / rate_hz), psd
+
+
 def _refine_hann_peaks(
     freqs: np.ndarray, psd: np.ndarray, bins: np.ndarray, window: np.ndarray, rate_hz: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -235,15 +276,7 @@ def squeak_spectrum(
     else:
         raise ValueError(f"method must be 'welch' or 'fft', got {method!r}.")
     window = signal.get_window("hann", nperseg)
-    freqs, psd = signal.welch(
-        x,
-        fs=rate_hz,
-        window=window,
-        nperseg=nperseg,
-        noverlap=nperseg // 2,
-        detrend="constant",
-        scaling="density",
-    )
+    freqs, psd = welch_psd(x, rate_hz, window, noverlap=nperseg // 2)
     peak_f = np.full(n_peaks, np.nan)
     peak_a = np.full(n_peaks, np.nan)
     if _is_silent(x):

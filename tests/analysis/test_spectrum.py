@@ -2,8 +2,14 @@
 
 import numpy as np
 import pytest
+from scipy import signal
 
-from hipstudy.analysis.spectrum import resample_uniform, squeak_spectrogram, squeak_spectrum
+from hipstudy.analysis.spectrum import (
+    resample_uniform,
+    squeak_spectrogram,
+    squeak_spectrum,
+    welch_psd,
+)
 
 RATE_HZ = 50_000.0
 TONES_HZ = (1234.5, 5678.9)
@@ -35,6 +41,24 @@ def test_tones_in_noise_found_within_one_bin_and_half_a_percent():
     amplitudes = spec.peak_amplitudes[:2]
     assert amplitudes == pytest.approx(np.array(AMPLITUDES) / np.sqrt(2), rel=0.01)
     assert np.all(np.isnan(spec.peak_frequencies_hz[2:]))
+
+
+@pytest.mark.parametrize(("n", "nperseg"), [(50_001, 5_000), (50_001, 5_001), (1_000, 1_000),
+                                             (999, 999), (30, 8), (12_345, 17)])
+def test_welch_psd_is_scipys_estimate(n, nperseg):
+    # The vectorised Welch is scipy.signal.welch (constant detrend, density, one-sided):
+    # same frequencies exactly and PSD to 1e-12 of its peak, the rounding of two
+    # summation orders over <= 10^5 products (measured <= 3e-15). Even and odd segment
+    # lengths (the Nyquist bin), one segment and many, a mean and a tone on the noise.
+    rng = np.random.default_rng(n + nperseg)
+    x = 3.0 + np.sin(0.3 * np.arange(n)) + rng.standard_normal(n)
+    window = signal.get_window("hann", nperseg)
+    expected_f, expected = signal.welch(x, fs=RATE_HZ, window=window, nperseg=nperseg,
+                                        noverlap=nperseg // 2, detrend="constant",
+                                        scaling="density")
+    freqs, psd = welch_psd(x, RATE_HZ, window, noverlap=nperseg // 2)
+    np.testing.assert_array_equal(freqs, expected_f)
+    np.testing.assert_allclose(psd, expected, rtol=0, atol=1e-12 * expected.max())
 
 
 def test_refinement_beats_bin_resolution():

@@ -566,10 +566,21 @@ async def _open_arrays(path: Location, names: Sequence[str]) -> dict[str, AsyncA
         group = await za.open_group(store=store, mode="r+", zarr_format=3,
                                     use_consolidated=True)
         arrays = await asyncio.gather(*(group.getitem(name) for name in names))
-        return dict(zip(names, arrays, strict=True))
+        return _series_written_whole(dict(zip(names, arrays, strict=True)))
     arrays = await asyncio.gather(*(za.open_array(store=store, path=name, zarr_format=3,
                                                   mode="r+") for name in names))
-    return dict(zip(names, arrays, strict=True))
+    return _series_written_whole(dict(zip(names, arrays, strict=True)))
+
+
+def _series_written_whole(arrays: dict[str, AsyncArray]) -> dict[str, AsyncArray]:
+    """``arrays`` with ``series`` set to write every chunk, all-NaN ones included.
+
+    zarr otherwise compares each chunk with the fill value before writing it, a pass over
+    a case's 3.4 MB (1.8 of its 12 ms write). Only a failed case's series is all NaN, and
+    its chunk reads the same either way (fill value or NaN written)."""
+    if SERIES in arrays:
+        arrays[SERIES] = arrays[SERIES].with_config({"write_empty_chunks": True})
+    return arrays
 
 
 def _arrays(path: str | Path, layout: StoreLayout) -> dict[str, AsyncArray]:
@@ -671,7 +682,11 @@ def write_series(path: str | Path, layout: StoreLayout, index: Sequence[int],
     crcs = dict(encoded)
     if channels(layout):
         series = encode_series(layout, values)
-        sync(_arrays(path, layout)[SERIES].setitem(index, series))
+        # As the chunk's own shape, so zarr writes it as it is instead of copying it into
+        # a chunk of fill values first (~0.5 ms of the write).
+        whole_chunk = tuple(slice(i, i + 1) for i in index)
+        sync(_arrays(path, layout)[SERIES].setitem(
+            whole_chunk, series.reshape((1,) * len(index) + series.shape)))
         crcs[SERIES] = series
     encoded[DIGEST] = np.asarray(case_digest(crcs), dtype=object)
     return {"index": index, "status": str(values[COMMIT_VARIABLE]), "values": encoded}

@@ -20,7 +20,8 @@ from omegaconf import DictConfig
 
 from hipstudy.analysis.case import analyse_case
 from hipstudy.config import build_case, compose
-from hipstudy.config.case import Case, resolved_yaml
+from hipstudy.config.case import Case
+from hipstudy.config.resolved import resolved_yaml
 from hipstudy.config.spatial_case import SpatialCase, build_spatial_case
 from hipstudy.solver.dataset import (
     lyapunov_settings,

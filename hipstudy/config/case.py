@@ -6,9 +6,10 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from hipstudy.config.identity import case_id
+from hipstudy.config.resolved import load_resolved
 from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import Section, gait_period, validate
 from hipstudy.physics.geometry import (
@@ -207,7 +208,7 @@ def duration_s(solver: DictConfig, period_s: float) -> float:
 def simulated_s(config_yaml: str) -> float:
     """The simulated time [s] of a resolved case config, without building its case (no
     kernel or gait table is imported; a CSV gait's file is read for its period)."""
-    cfg = Section(OmegaConf.to_container(OmegaConf.create(config_yaml), resolve=True))
+    cfg = Section(load_resolved(config_yaml))
     return duration_s(cfg.solver, gait_period(cfg.gait))
 
 
@@ -230,8 +231,3 @@ def build_case(cfg: DictConfig) -> Case:
         gait=gait,
         **solver_settings(cfg, gait.period_s),
     )
-
-
-def resolved_yaml(cfg: DictConfig) -> str:
-    """The resolved config as YAML (provenance)."""
-    return OmegaConf.to_yaml(cfg, resolve=True)

@@ -45,7 +45,7 @@ def test_simulate_takes_the_callers_resolved_yaml_as_it_is():
     # A study task carries its case's resolved YAML (tests/study/test_plan_stream.py: equal
     # to OmegaConf.to_yaml(cfg, resolve=True) of the composed case); simulate then puts it
     # in the attrs instead of dumping the config again, and nothing else changes.
-    from hipstudy.config.case import resolved_yaml
+    from hipstudy.config.resolved import resolved_yaml
 
     cfg = hipstudy.compose(["solver.duration_s=0.005"])
     dumped = hipstudy.simulate(cfg, analyse=False)

@@ -19,7 +19,7 @@ DURATION_S = 0.05
 """The first 50 ms of the default case: the impact, the load rise and stick-slip."""
 UNTIMED = ("wall_time",)
 """Variables that depend on the machine, not on the computation."""
-DIGEST = "2d1cd2d95559c6b6490d34c585d76ccbb16bb76063f3c8648c0c12fe9516a9c0"
+DIGEST = "b550c80711fbb262be19b1d69fd3b86c6f992eb909a6dcb4d9ce0b13faa2fa62"
 
 
 def dataset_digest(ds: xr.Dataset) -> str:

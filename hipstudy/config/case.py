@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from omegaconf import DictConfig
 
-from hipstudy.config.identity import case_id
+from hipstudy.config.identity import resolved_case_id
 from hipstudy.config.resolved import load_resolved
 from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import Section, gait_period, validate
@@ -214,7 +214,7 @@ def simulated_s(config_yaml: str) -> float:
 
 def build_case(cfg: DictConfig) -> Case:
     """Validate ``cfg`` and derive the SI :class:`Case` (stiffness, mass, initial state)."""
-    validate(cfg)
+    resolved = validate(cfg)
     ini = cfg.initial
     gait = build_gait(cfg.gait)
     cup, clearance, head, modulus, mass = cap_geometry(cfg)
@@ -226,7 +226,7 @@ def build_case(cfg: DictConfig) -> Case:
         head_mass_kg=mass,
         stiffness=contact_stiffness(modulus, effective_radius(head, cup)),
         initial_state=(ini.x_mm * scale, ini.y_mm * scale, float(ini.vx_m_s), float(ini.vy_m_s)),
-        case_id=case_id(cfg),
+        case_id=resolved_case_id(resolved),
         **contact_settings(cfg),
         gait=gait,
         **solver_settings(cfg, gait.period_s),

@@ -82,6 +82,12 @@ def case_id(cfg: DictConfig) -> str:
     return digest_of(canonical_physics(cfg))
 
 
+def resolved_case_id(resolved: dict) -> str:
+    """:func:`case_id` of a config's resolved plain container (what :func:`validate`
+    returns)."""
+    return digest_of(canonical_container(resolved))
+
+
 def digest_of(canonical: dict) -> str:
     """16-hex-digit SHA-256 of a canonical physics config (:func:`canonical_container`)."""
     return text_digest(canonical_json(canonical))

@@ -22,7 +22,7 @@ from hipstudy.config.case import (
     contact_settings,
     solver_settings,
 )
-from hipstudy.config.identity import case_id
+from hipstudy.config.identity import resolved_case_id
 from hipstudy.config.units import GPA_TO_PA, MM_TO_M
 from hipstudy.config.validate import validate
 from hipstudy.physics.gait import GaitProfile, iso14242_1_profile
@@ -222,7 +222,7 @@ def build_spatial_case(cfg: DictConfig) -> SpatialCase:
     The cap stiffness is the planar K; the rim's follows ``implant.rim_contact`` (elliptic
     Hertz contact by default, or SPEC §10's point contact).
     """
-    validate(cfg)
+    resolved = validate(cfg)
     imp, ini, sol, gait = cfg.implant, cfg.initial, cfg.solver, cfg.gait
     cup, clearance, head, modulus, mass = cap_geometry(cfg)
     fillet = imp.rim_radius_mm * MM_TO_M
@@ -257,7 +257,7 @@ def build_spatial_case(cfg: DictConfig) -> SpatialCase:
         initial_position_m=(ini.x_mm * scale, ini.y_mm * scale, ini.z_mm * scale),
         initial_velocity_m_s=(float(ini.vx_m_s), float(ini.vy_m_s), float(ini.vz_m_s)),
         max_penetration_m=float(sol.max_penetration_mm) * MM_TO_M,
-        case_id=case_id(cfg),
+        case_id=resolved_case_id(resolved),
         **contact_settings(cfg),
         gait=profile,
         **solver_settings(cfg, profile.period_s),

@@ -286,11 +286,17 @@ def _check_rule(cfg: Section, rule: Rule) -> None:
         raise _fail(rule.key, value, rule.describe())
 
 
-def validate(cfg: DictConfig) -> None:
+def validate(cfg: DictConfig) -> dict:
     """Check a composed config; raise :class:`ConfigError` at the first invalid key.
 
     A key removed with ``~key`` or an interpolation that cannot be resolved
     (``${oc.env:NOPE}``, a self-reference) is a ConfigError naming the key, too.
+
+    Returns
+    -------
+    dict
+        The resolved config checked (``OmegaConf.to_container(cfg, resolve=True)``), for
+        a caller that needs it too (a case's identity: one conversion, not two).
     """
     try:
         resolved = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=False)
@@ -301,6 +307,7 @@ def validate(cfg: DictConfig) -> None:
     except OmegaConfBaseException as exc:
         raise ConfigError(f"{exc.full_key}: {_omegaconf_reason(exc)}.") from None
     validate_resolved(resolved)
+    return resolved
 
 
 def validate_resolved(resolved: dict,

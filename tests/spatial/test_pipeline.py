@@ -30,6 +30,19 @@ def test_planar_case_ids_do_not_change_with_the_model_group():
     assert case_id(compose(["model=spatial"])) != PLANAR_DEFAULT_ID
 
 
+def test_a_built_case_carries_the_id_of_its_config():
+    # build_case and build_spatial_case hash the container validate() resolved; the id
+    # must be case_id(cfg)'s, which the planner and the store use (a CSV gait adds its
+    # file's SHA-256 in both).
+    from hipstudy.config import build_case
+
+    for overrides in ([], ["friction=coulomb", "implant.clearance_mm=0.08"]):
+        assert build_case(compose(overrides)).case_id == case_id(compose(overrides))
+    spatial = compose(["model=spatial", "implant.inclination_deg=50"])
+    assert build_spatial_case(spatial).case_id == case_id(spatial)
+    assert build_case(compose([])).case_id == PLANAR_DEFAULT_ID
+
+
 def test_the_config_builds_the_same_case_as_the_phase_1_builder():
     cfg = compose(["model=spatial", "implant.inclination_deg=50", "gait.microseparation_mm=1",
                    "solver.duration_s=1", "initial.x_mm=0", "initial.y_mm=0.0499"])

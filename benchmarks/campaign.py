@@ -509,8 +509,11 @@ def main(argv: list[str] | None = None) -> int:
     if overhead is not None:
         print(f"dask cost per task (no-op tasks, external scheduler, 1 worker): "
               f"{overhead * 1e3:.2f} ms")
-    print(f"store write / integration: {one['write_overhead']:.1%}; analysis / integration: "
-          f"{one['analysis_overhead']:.1%} (target <= {OVERHEAD_TARGET:.0%})")
+    print(f"per case, over the integration (the kernel's own wall_time): store write "
+          f"{one['write_overhead']:.1%}; the rest of the case (task YAML parsed, build_case, "
+          f"the Dataset, the analysis: the 'analysis s' column) {one['analysis_overhead']:.1%}; "
+          f"together {one['write_overhead'] + one['analysis_overhead']:.1%} (target <= "
+          f"{OVERHEAD_TARGET:.0%})")
     if args.task_stream:
         _print_streams(rows)
     return 0

@@ -23,6 +23,7 @@ from hipstudy.config import build_case, compose
 from hipstudy.config.case import Case
 from hipstudy.config.resolved import resolved_yaml
 from hipstudy.config.spatial_case import SpatialCase, build_spatial_case
+from hipstudy.config.validate import Section
 from hipstudy.solver.dataset import (
     lyapunov_settings,
     padded,
@@ -34,20 +35,23 @@ from hipstudy.solver.spatial_integrate import integrate_spatial
 from hipstudy.solver.tableaux import TABLEAUX
 
 
-def _as_config(cfg_or_overrides: DictConfig | Sequence[str] | None) -> DictConfig:
-    if isinstance(cfg_or_overrides, DictConfig):
+def _as_config(cfg_or_overrides: DictConfig | Section | Sequence[str] | None,
+               ) -> DictConfig | Section:
+    if isinstance(cfg_or_overrides, DictConfig | Section):
         return cfg_or_overrides
     return compose(list(cfg_or_overrides or []))
 
 
-def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
+def simulate(cfg_or_overrides: DictConfig | Section | Sequence[str] | None = None,
              analyse: bool = True, *, config_yaml: str | None = None) -> xr.Dataset:
     """Simulate one case and return its result Dataset (SPEC §3).
 
     Parameters
     ----------
-    cfg_or_overrides : DictConfig or sequence of str, optional
-        A composed config, or Hydra overrides applied to the defaults.
+    cfg_or_overrides : DictConfig, Section or sequence of str, optional
+        A composed config, a resolved one read without OmegaConf
+        (:func:`~hipstudy.config.resolved.config_section`, as a study worker does), or
+        Hydra overrides applied to the defaults.
     analyse : bool
         Add the analysis results (squeak peaks, stick/slip, contact statistics,
         response class); the time series and counters are always there.
@@ -80,12 +84,13 @@ def simulate(cfg_or_overrides: DictConfig | Sequence[str] | None = None,
     return _finished(trajectory_dataset(case, run), cfg, case, analyse, config_yaml)
 
 
-def model_of(cfg: DictConfig) -> str:
+def model_of(cfg: DictConfig | Section) -> str:
     """The case's model, ``planar`` or ``spatial`` (config group ``model``)."""
     return str(cfg.model.name) if "model" in cfg else "planar"
 
 
-def _simulate_spatial(cfg: DictConfig, analyse: bool, config_yaml: str | None) -> xr.Dataset:
+def _simulate_spatial(cfg: DictConfig | Section, analyse: bool,
+                      config_yaml: str | None) -> xr.Dataset:
     """:func:`simulate` of a ``model=spatial`` case: the spatial kernel (with its
     tangent-linear Lyapunov exponent and Floquet multipliers if ``analysis.lyapunov``, as
     the planar model), then every planar analysis that applies (SPEC §10)."""
@@ -98,7 +103,7 @@ def _simulate_spatial(cfg: DictConfig, analyse: bool, config_yaml: str | None) -
                      config_yaml)
 
 
-def _finished(ds: xr.Dataset, cfg: DictConfig, case: Case | SpatialCase,
+def _finished(ds: xr.Dataset, cfg: DictConfig | Section, case: Case | SpatialCase,
               analyse: bool, config_yaml: str | None = None) -> xr.Dataset:
     """Both models' last stage: the provenance YAML (``config_yaml`` if given), the
     analyses if asked, then only the recorded rows (``solver.record_cycles``; the analyses

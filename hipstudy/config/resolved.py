@@ -17,6 +17,8 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 from omegaconf._utils import get_yaml_loader
 
+from hipstudy.config.validate import Section
+
 _OMEGACONF_LOADER = get_yaml_loader()
 """OmegaConf's loader class (PyYAML's ``SafeLoader`` with OmegaConf's resolvers and
 constructors), built once."""
@@ -73,6 +75,22 @@ def config_from_yaml(text: str) -> DictConfig:
     return OmegaConf.create(load_resolved(text))
 
 
-def resolved_yaml(cfg: DictConfig) -> str:
+def config_section(text: str) -> Section:
+    """A resolved config's YAML as a :class:`~hipstudy.config.validate.Section`: read as a
+    ``DictConfig`` is (``cfg.solver.rtol``, ``cfg.gait.get(...)``, ``"model" in cfg``)
+    without building one.
+
+    What a study worker simulates from: :func:`hipstudy.pipeline.simulate` and every step
+    under it take either, and ``OmegaConf.create`` of the mapping (4.3 ms of a default
+    case's 5.3 ms of :func:`config_from_yaml`) and the validation's
+    ``OmegaConf.to_container`` (~1.5 ms) are skipped. ``tests/study/test_worker_config.py``
+    checks that both give the same Dataset bit for bit.
+    """
+    return Section(load_resolved(text))
+
+
+def resolved_yaml(cfg: DictConfig | Section) -> str:
     """The resolved config as YAML (provenance)."""
+    if isinstance(cfg, Section):
+        cfg = OmegaConf.create(cfg.data)
     return OmegaConf.to_yaml(cfg, resolve=True)

@@ -245,6 +245,10 @@ class Section:
         """True if ``key`` is ``???`` (``OmegaConf.is_missing``)."""
         return self._read(key, self._data.get(key)) == MISSING
 
+    def __contains__(self, key: str) -> bool:
+        """``key in section``, as for a ``DictConfig``."""
+        return key in self._data
+
     def __repr__(self) -> str:
         return str(self._data)
 
@@ -286,11 +290,12 @@ def _check_rule(cfg: Section, rule: Rule) -> None:
         raise _fail(rule.key, value, rule.describe())
 
 
-def validate(cfg: DictConfig) -> dict:
+def validate(cfg: DictConfig | Section) -> dict:
     """Check a composed config; raise :class:`ConfigError` at the first invalid key.
 
     A key removed with ``~key`` or an interpolation that cannot be resolved
-    (``${oc.env:NOPE}``, a self-reference) is a ConfigError naming the key, too.
+    (``${oc.env:NOPE}``, a self-reference) is a ConfigError naming the key, too. A
+    :class:`Section` is a resolved config already: its plain mapping is checked as it is.
 
     Returns
     -------
@@ -298,6 +303,9 @@ def validate(cfg: DictConfig) -> dict:
         The resolved config checked (``OmegaConf.to_container(cfg, resolve=True)``), for
         a caller that needs it too (a case's identity: one conversion, not two).
     """
+    if isinstance(cfg, Section):
+        validate_resolved(cfg.data)
+        return cfg.data
     try:
         resolved = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=False)
     except InterpolationResolutionError as exc:

@@ -20,7 +20,7 @@ import numpy as np
 import xarray as xr
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from hipstudy.config.resolved import config_from_yaml
+from hipstudy.config.resolved import config_section
 from hipstudy.study.objectstore import location
 from hipstudy.study.preload import timed_probe, warm
 from hipstudy.study.provenance import utc_now
@@ -188,7 +188,7 @@ def run_case(task: CaseTask) -> dict:
     try:
         # The task's YAML is the case's resolved config (plan.config_yaml dumps it as
         # simulate would): it is the Dataset's config_yaml attr as it is.
-        ds = simulate(config_from_yaml(task.config_yaml), analyse=task.analyse,
+        ds = simulate(config_section(task.config_yaml), analyse=task.analyse,
                       config_yaml=task.config_yaml)
         values = conform(ds, task.layout)
         integration = float(ds["wall_time"]) if "wall_time" in ds else np.nan

@@ -63,7 +63,7 @@ from hipstudy.analysis.contact import contact_statistics  # noqa: E402
 from hipstudy.analysis.spectrum import squeak_spectrum  # noqa: E402
 from hipstudy.analysis.stickslip import stick_mask, stick_slip_fractions  # noqa: E402
 from hipstudy.config import build_case  # noqa: E402
-from hipstudy.config.resolved import config_from_yaml, resolved_yaml  # noqa: E402
+from hipstudy.config.resolved import config_section, resolved_yaml  # noqa: E402
 from hipstudy.solver.dataset import lyapunov_settings, padded, trajectory_dataset  # noqa: E402
 from hipstudy.solver.integrate import integrate  # noqa: E402
 from hipstudy.solver.tableaux import TABLEAUX  # noqa: E402
@@ -234,7 +234,7 @@ def measure(overrides: list[str], repeats: int) -> dict[str, dict[str, float]]:
     run = padded(run, settings)
     dataset, ds = _median_s(repeats, lambda: trajectory_dataset(case, run))
     text = resolved_yaml(cfg)
-    config, _ = _median_s(repeats, lambda: build_case(config_from_yaml(text)))
+    config, _ = _median_s(repeats, lambda: build_case(config_section(text)))
     for name in VARIANTS:
         out[name].update({"integration": integration, "integration (no tangent)": plain,
                           "config (YAML -> case)": config, "solver Dataset": dataset})

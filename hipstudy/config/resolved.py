@@ -5,7 +5,7 @@ every case. ``OmegaConf.create(text)`` parses with PyYAML's pure-Python scanner 
 builds a new loader class (regular expressions compiled) on every call: 6 ms of a default
 case's 15 ms. :func:`config_from_yaml` parses the same text with libyaml's C parser under
 OmegaConf's own loader rules (its float syntax, no timestamps, duplicate keys refused),
-then builds the same :class:`~omegaconf.DictConfig` from the mapping (1 ms + 7 ms;
+then builds the same :class:`~omegaconf.DictConfig` from the mapping (1 ms + 4.3 ms;
 ``tests/config/test_resolved.py`` checks that both give equal configs).
 """
 

@@ -246,7 +246,9 @@ class Section:
         return self._read(key, self._data.get(key)) == MISSING
 
     def __contains__(self, key: str) -> bool:
-        """``key in section``, as for a ``DictConfig``."""
+        """``key in section``, as for a ``DictConfig`` (with ``reads``, ``key`` is read)."""
+        if self._reads is not None:
+            self._reads.add(f"{self._prefix}{key}")
         return key in self._data
 
     def __repr__(self) -> str:

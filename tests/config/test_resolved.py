@@ -63,3 +63,17 @@ def test_duplicate_keys_are_refused_as_omegaconf_refuses_them():
 
 def test_an_empty_text_is_an_empty_config():
     assert config_from_yaml("") == OmegaConf.create("")
+
+
+def test_a_section_answers_in_as_a_dictconfig_and_counts_the_key_as_read():
+    # The pipeline asks `"model" in cfg`; a validation trace must see that key as read.
+    from hipstudy.config.resolved import config_section
+    from hipstudy.config.validate import Section
+
+    text = resolved_yaml(hipstudy.compose(["model=spatial"]))
+    section, dictconfig = config_section(text), config_from_yaml(text)
+    for key in ("model", "solver", "absent"):
+        assert (key in section) == (key in dictconfig)
+    reads: set[str] = set()
+    assert "rtol" in Section(load_resolved(text), reads=reads).solver
+    assert reads == {"solver.rtol"}

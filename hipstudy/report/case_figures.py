@@ -19,7 +19,7 @@ from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ, squeak_spectrogram, sque
 from hipstudy.analysis.stickslip import stick_intervals
 from hipstudy.config.units import M_TO_MM
 from hipstudy.report.data import CaseGeometry
-from hipstudy.report.style import OKABE_ITO, new_figure, styled
+from hipstudy.report.style import OKABE_ITO, log_scale, new_figure, styled
 
 PENETRATION_ACCELERATION_NOTE = (
     "δ̈ = n·q̈ + (t·q̇)²/r, the exact time derivative of δ̇ = n·q̇, from the stored "
@@ -95,7 +95,8 @@ def draw_spectrum(ax: Axes, case: xr.Dataset, band_hz: tuple[float, float] = DEF
         spectrum = squeak_spectrum(_series(case, name), sample_rate_hz=rate, band_hz=band_hz)
         keep = (spectrum.frequencies_hz >= band_hz[0]) & (spectrum.frequencies_hz <= band_hz[1])
         psd = np.maximum(spectrum.psd[keep], np.finfo(float).tiny)
-        ax.semilogy(spectrum.frequencies_hz[keep], psd, lw=0.8, color=colour, label=label)
+        ax.plot(spectrum.frequencies_hz[keep], psd, lw=0.8, color=colour, label=label)
+    log_scale(ax.yaxis)  # plain-text decades: the report draws with text.parse_math off
     peaks = np.asarray(case["peak_frequency"].values, dtype=float) if (
         "peak_frequency" in case.variables) else np.array([])
     peaks = peaks[np.isfinite(peaks)]

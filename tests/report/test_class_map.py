@@ -117,3 +117,27 @@ def test_comparable_lyapunov_intervals_keep_a_linear_axis():
     fig = bifurcation_figure([_lyapunov_study([10.0, 30.0, 40.0, 100.0, 50.0])],
                              "inclination_deg")
     assert fig.axes[1].get_yscale() == "linear"
+
+
+def test_the_squeak_spectrum_panel_labels_its_decades_in_plain_text():
+    # The case figure's spectrum panel drew with semilogy, bypassing log_scale: its decades
+    # printed as "$\mathdefault{10^{3}}$" in every case figure (seen in a report's PNG).
+    import hipstudy
+    from hipstudy.report.case_figures import draw_spectrum
+    from hipstudy.report.style import new_figure, styled
+
+    case = hipstudy.simulate(["solver.duration_s=0.2"])
+
+    @styled
+    def draw():
+        fig = new_figure(4, 3)
+        draw_spectrum(fig.subplots(), case)
+        return fig
+
+    fig = draw()
+    FigureCanvasAgg(fig).draw()
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "log"
+    shown = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert len(shown) >= 3 and all(t.startswith("10") for t in shown)
+    assert not any(c in t for t in shown for c in "$\\{}")

@@ -26,9 +26,8 @@ import tempfile
 from importlib import metadata
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from hipstudy.config.identity import canonical_container, canonical_json
+from hipstudy.config.resolved import config_from_yaml, load_resolved
 from hipstudy.study.preload import local_numba_cache
 from hipstudy.study.store import VariableSpec, schema_of
 
@@ -57,7 +56,7 @@ def probe_key(probe_yaml: str, analyse: bool) -> str:
     """The cache key of a probe's schema: SHA-256 (hex) of its config text, its input
     files' contents, ``analyse``, :func:`package_digest` and :data:`SCHEMA_PACKAGES`'
     versions."""
-    resolved = OmegaConf.to_container(OmegaConf.create(probe_yaml), resolve=True)
+    resolved = load_resolved(probe_yaml)
     versions = {}
     for name in SCHEMA_PACKAGES:
         try:
@@ -74,7 +73,7 @@ def simulate_schema(probe_yaml: str, analyse: bool
     """Simulate the probe; its schema and the sizes of its dims other than time and peak."""
     from hipstudy.pipeline import simulate
 
-    ds = simulate(OmegaConf.create(probe_yaml), analyse=analyse)
+    ds = simulate(config_from_yaml(probe_yaml), analyse=analyse)
     other = {d: int(n) for d, n in ds.sizes.items() if d not in ("time", "peak")}
     return schema_of(ds), other
 

@@ -74,6 +74,11 @@ SPATIAL_PANEL_NOTE = (
     "penetration reaches tens of µm).")
 """Note of a spatial case's panel."""
 FIGURES_DIR = "figures"
+ENTRY_FILES = ("summary.csv", "report.md", "index.html")
+"""The report's own files, written last and in this order (``index.html`` last of all):
+removed before a report is built into a folder, so that a report left half-written
+(interrupted, or failed) has no ``index.html`` showing an older report's text over the
+new figures."""
 AUDIO_DIR = "audio"
 
 REPORT_AUDIO_RATE_HZ = 22050
@@ -232,6 +237,8 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
                               cases_frame(ds) if cases is not None else None)
                   for s, ds in zip(sections, datasets, strict=True)]
     out_dir.mkdir(parents=True, exist_ok=True)
+    for entry in ENTRY_FILES:  # a report left half-written must not open as a whole one
+        (out_dir / entry).unlink(missing_ok=True)
     (out_dir / FIGURES_DIR).mkdir(exist_ok=True)
 
     tables = [StudyTable(s.name, s.table, tuple(s.axes),
@@ -299,9 +306,10 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
         summary = summary.drop(columns="study")
     else:
         summary = summary[["study", *[c for c in summary.columns if c != "study"]]]
-    summary.to_csv(out_dir / "summary.csv", index=False)
-    write_markdown(content, out_dir / "report.md")
-    return write_html(content, out_dir / "index.html")
+    summary_csv, markdown, index = (out_dir / entry for entry in ENTRY_FILES)
+    summary.to_csv(summary_csv, index=False)
+    write_markdown(content, markdown)
+    return write_html(content, index)
 
 
 def build_report(stores: list[str | Path], out_dir: str | Path,

@@ -43,3 +43,22 @@ def test_zero_signal_writes_silence(tmp_path):
     # No division by the zero peak (warnings are errors); silence, still 3 s long.
     assert np.all(pcm == 0)
     assert pcm.size >= 3 * rate
+
+
+def test_an_interrupted_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
+    # The WAV goes to a hidden .partial file renamed over the target when complete: an
+    # interruption mid-write (here inside scipy's writer) leaves the previous file as it
+    # was and no partial file behind.
+    path = write_squeak_wav(np.zeros(5000), RATE_HZ, tmp_path / "squeak.wav")
+    before = path.read_bytes()
+
+    def interrupted(filename, rate, data):
+        with open(filename, "wb") as out:
+            out.write(b"RIFF")  # a few bytes in, then Ctrl-C
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("hipstudy.analysis.sound.wavfile.write", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_squeak_wav(np.ones(5000), RATE_HZ, path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["squeak.wav"]

@@ -12,27 +12,31 @@ Verbs (``hipstudy VERB --help`` for each):
 - ``completion bash|zsh``: the shell completion script (verbs, options, groups, keys)
 
 Exit codes: 0 success, 1 some case failed (or ``check`` found damaged cases), 2 a user
-error or a fault (one line on stderr, nothing written), 130 interrupted (finished cases are
-kept; rerun the same command to resume). No fault prints a traceback unless
-``HIPSTUDY_TRACEBACK=1`` is set.
+error or a fault (one line on stderr, nothing written), 130 interrupted by Ctrl-C (SIGINT)
+and 143 by SIGTERM (``scancel``, a batch job's time limit): either way finished cases are
+kept and the run's record is closed as interrupted; rerun the same command to resume. No
+fault prints a traceback unless ``HIPSTUDY_TRACEBACK=1`` is set.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 import numpy as np
 
-from hipstudy.errors import ConfigError, HipstudyError, StoreError
+from hipstudy.errors import ConfigError, HipstudyError, StoreError, Terminated
 from hipstudy.variables import VARIABLES, display
 
 EXIT_FAILED_CASES = 1
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
 DEFAULT_QUERY_VARS = ("status", "max_penetration", "peak_normal_force", "dominant_frequency",
                       "response_class", "error")
 
@@ -495,20 +499,60 @@ def main(argv: Sequence[str] | None = None) -> int:
     if rest:
         args.overrides += rest
     handler: Callable[[argparse.Namespace], int] = args.handler
+    previous = _stop_on_sigterm()
     try:
         return handler(args)
     except HipstudyError as exc:
         print(f"hipstudy: error: {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
-    except KeyboardInterrupt:
-        print("hipstudy: interrupted; finished cases are kept, rerun the same command to "
-              "resume.", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, Terminated)
+        print(f"hipstudy: {'terminated (SIGTERM)' if terminated else 'interrupted'}; "
+              f"{_interrupted_sentence(args)}", file=sys.stderr)
+        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - every fault ends in one sentence
         if os.environ.get("HIPSTUDY_TRACEBACK"):
             raise
         print(f"hipstudy: error: {_one_line(_fault_sentence(args, exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _stop_on_sigterm() -> signal.Handlers | Callable | None:
+    """Make SIGTERM stop this command as Ctrl-C does (raise :class:`Terminated`) and
+    return the handler it replaced; ``None`` off the main thread (a library caller's).
+
+    A batch system ends a job with SIGTERM, then SIGKILL some seconds later (SLURM's
+    ``KillWait``, 30 s by default): in between the run closes its record, keeps its
+    finished cases, releases its lock and stops its cluster. A second SIGTERM during that
+    cleanup ends the process at once (the default action), as a user asking twice expects.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def terminate(signum: int, frame: object) -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        raise Terminated
+
+    return signal.signal(signal.SIGTERM, terminate)
+
+
+def _interrupted_sentence(args: argparse.Namespace) -> str:
+    """What an interruption of ``args.verb`` left behind, and what to do next."""
+    verb = args.verb
+    if verb == "run":
+        return ("finished cases are kept (the run's record says interrupted); rerun the "
+                "same command to resume.")
+    if verb == "report":
+        return (f"{args.out} holds no finished report (its index.html is written last); "
+                "rerun the same command.")
+    if verb == "wav":
+        return f"{args.out} was not written; rerun the same command."
+    if verb == "check" and args.repair:
+        return "rerun the same command to finish the repair."
+    return "nothing was changed."
 
 
 def _one_line(text: str) -> str:

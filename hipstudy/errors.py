@@ -27,3 +27,12 @@ class DamagedStoreError(StoreError):
 
 class DiskFullError(StoreError):
     """The file system of the store is full (ENOSPC)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived (``scancel``, a batch job's time limit, ``docker stop``, ``kill``).
+
+    A :class:`KeyboardInterrupt`, so that every cleanup a Ctrl-C runs runs for it too: the
+    run's record is closed as interrupted, finished cases are kept, the lock is released
+    and the dask cluster is shut down.
+    """

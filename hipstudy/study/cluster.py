@@ -32,6 +32,8 @@ JOBQUEUE_CLASSES = {"slurm": "SLURMCluster", "pbs": "PBSCluster"}
 JOB_KEYS = ("cores", "processes", "memory", "walltime", "queue", "account",
             "job_extra_directives", "job_script_prologue", "local_directory", "interface")
 WORKER_PRELOAD = ["--preload", "hipstudy.study.preload"]
+EMBEDDED_PRELOAD = "hipstudy.study.embedded_worker"
+"""The embedded cluster's worker preload: SIGINT and SIGTERM are the driver's."""
 JOB_START_TIMEOUT_S = 3600.0
 NO_WORKERS_TIMEOUT_S = 60.0
 """Default ``cluster.no_workers_timeout_s``: how long a study waits with no worker left."""
@@ -363,7 +365,7 @@ def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Cl
                                 category=UserWarning)
         local = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                              dashboard_address=cluster.get("dashboard_address", ":8787"),
-                             silence_logs=logging.ERROR)
+                             silence_logs=logging.ERROR, preload=[EMBEDDED_PRELOAD])
     with local, Client(local) as client:
         yield client
 

@@ -1,0 +1,136 @@
+"""Ctrl-C and SIGTERM: a study stops as the user asked, says what it kept, and resumes.
+
+A terminal's Ctrl-C sends SIGINT to the whole foreground process group, a batch system's
+``scancel`` or time limit sends SIGTERM to every process of the job: the driver and the
+embedded cluster's workers alike. The subprocess tests signal the driver's whole process
+group the same way. The sentence each verb prints is checked in-process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from hipstudy import cli
+from hipstudy.errors import Terminated
+from hipstudy.study.query import open_study
+from tests.study.conftest import hipstudy_env, kill_mid_study, run_cli, written_cases
+
+N_CASES = 16
+SWEEP = ["-m", f"implant.cup_radius_mm=range(18,{18 + N_CASES})", "solver.duration_s=0.1",
+         "cluster.n_workers=2", "--no-progress"]
+"""0.1 s cases (~0.1-0.2 s each): the study lasts a few seconds, long enough for the
+signal to land after the first cases are written and before the last."""
+RUN_SENTENCE = ("finished cases are kept (the run's record says interrupted); rerun the "
+                "same command to resume.")
+
+
+def _alive_in_group(pgid: int) -> list[int]:
+    """Processes of group ``pgid`` still running (an exited one not yet reaped by init, a
+    zombie, has ended)."""
+    alive = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[2]) == pgid and fields[0] != "Z":
+                alive.append(int(stat.parent.name))
+    return alive
+
+
+@pytest.mark.parametrize(("signum", "code", "what"), [
+    (signal.SIGINT, cli.EXIT_INTERRUPTED, "interrupted"),
+    # ~25 s; CI runs it with make test-slow (the handler itself is tested in-process below)
+    pytest.param(signal.SIGTERM, cli.EXIT_TERMINATED, "terminated (SIGTERM)",
+                 marks=pytest.mark.slow),
+])
+def test_a_signalled_study_closes_its_record_and_resumes(tmp_path, signum, code, what):
+    store = tmp_path / "signalled.zarr"
+    driver = subprocess.Popen([sys.executable, "-m", "hipstudy.cli", "run", *SWEEP,
+                               f"study.store={store}"], cwd=tmp_path, env=hipstudy_env(),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              start_new_session=True)  # its own group, as a terminal's job
+    signalled = []
+
+    def signal_group() -> None:
+        signalled.append(time.monotonic())
+        os.killpg(driver.pid, signum)
+
+    killed_at, _, err = kill_mid_study(driver, signal_group, lambda: written_cases(store), 1,
+                                       120.0)
+    stop_s = time.monotonic() - signalled[0]
+    assert killed_at < N_CASES, "the signal should land mid-study"
+    # SLURM sends SIGKILL KillWait (30 s by default) after SIGTERM: the driver's cleanup
+    # must end well before (2.4-2.7 s measured here on a loaded 2-core machine).
+    assert stop_s < 20.0
+    # One sentence, no traceback from the driver or from either worker (the embedded
+    # workers leave both signals to the driver: hipstudy.study.embedded_worker).
+    assert driver.returncode == code
+    assert err == f"hipstudy: {what}; {RUN_SENTENCE}\n"
+    deadline = time.monotonic() + 30.0  # bound only: the workers exit with the driver
+    while _alive_in_group(driver.pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _alive_in_group(driver.pid) == []
+    before = open_study(store, mask=False)
+    ok_before = int((before.status.values == "ok").sum())
+    record = json.loads(json.dumps(before.attrs["runs"]))[-1]
+    # Closed by the driver, not left open as a kill -9 leaves it.
+    assert record["state"] == "interrupted" and "finished_at" in record
+    assert record["ok"] == ok_before
+    rerun = run_cli(["run", *SWEEP, "cluster.n_workers=1", f"study.store={store}"], tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert (f"{N_CASES - ok_before} ok, 0 failed, {ok_before} skipped"
+            in rerun.stdout)
+    assert (open_study(store).status.values == "ok").all()
+
+
+@pytest.mark.parametrize(("argv", "sentence"), [
+    (["status", "S.zarr"], "nothing was changed."),
+    (["query", "S.zarr"], "nothing was changed."),
+    (["check", "S.zarr"], "nothing was changed."),
+    (["check", "S.zarr", "--repair"], "rerun the same command to finish the repair."),
+    (["wav", "S.zarr", "--case", "0", "--out", "s.wav"],
+     "s.wav was not written; rerun the same command."),
+    (["report", "S.zarr", "--out", "rep"],
+     "rep holds no finished report (its index.html is written last); rerun the same "
+     "command."),
+    (["run", "solver.duration_s=0.01"], RUN_SENTENCE),
+])
+@pytest.mark.parametrize(("raised", "code", "what"), [
+    (KeyboardInterrupt, cli.EXIT_INTERRUPTED, "interrupted"),
+    (Terminated, cli.EXIT_TERMINATED, "terminated (SIGTERM)"),
+])
+def test_each_verb_says_what_an_interruption_left(argv, sentence, raised, code, what,
+                                                  monkeypatch, capsys):
+    # A read-only verb must not tell the user to "resume" anything.
+    def interrupted(args):
+        raise raised
+
+    monkeypatch.setattr(cli, f"cmd_{argv[0]}", interrupted)
+    assert cli.main(argv) == code
+    assert capsys.readouterr().err == f"hipstudy: {what}; {sentence}\n"
+
+
+def test_sigterm_becomes_terminated_and_the_handler_is_restored(monkeypatch, capsys):
+    # A real SIGTERM delivered while a verb runs: raised as Terminated in the main thread
+    # (so every cleanup of Ctrl-C runs), exit 143; afterwards the caller's handler is back.
+    before = signal.getsignal(signal.SIGTERM)
+
+    def signalled(args):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(10.0)  # interrupted at once by the handler; never reached
+        raise AssertionError("SIGTERM did not stop the verb")
+
+    monkeypatch.setattr(cli, "cmd_status", signalled)
+    start = time.monotonic()
+    assert cli.main(["status", "S.zarr"]) == cli.EXIT_TERMINATED
+    assert time.monotonic() - start < 5.0  # the sleep was cut short (bound only vs 10 s)
+    assert capsys.readouterr().err == "hipstudy: terminated (SIGTERM); nothing was changed.\n"
+    assert signal.getsignal(signal.SIGTERM) is before

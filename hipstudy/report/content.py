@@ -111,12 +111,15 @@ MAX_TABLE_ROWS = 1000
 page no browser scrolls."""
 
 
-def table_note(table: pd.DataFrame) -> str:
-    """The sentence under a results table cut at :data:`MAX_TABLE_ROWS` ('' if it is not)."""
+def table_note(table: pd.DataFrame, matched: bool = False) -> str:
+    """The sentence under a results table, or (``matched``) a table of matched cases, cut at
+    :data:`MAX_TABLE_ROWS` ('' if it is not)."""
     if len(table) <= MAX_TABLE_ROWS:
         return ""
-    return (f"The first {MAX_TABLE_ROWS} of {len(table)} cases (grid order); every case is "
-            "in summary.csv.")
+    where = ("every case of both studies is in summary.csv (its study column)" if matched
+             else "every case is in summary.csv")
+    pairs = "matched cases" if matched else "cases"
+    return f"The first {MAX_TABLE_ROWS} of {len(table)} {pairs} (grid order); {where}."
 
 
 def display_rows(table: pd.DataFrame, axes: list[str]) -> tuple[list[str], list[list[str]]]:
@@ -163,7 +166,8 @@ MATCHED_COLUMNS = {
 
 def matched_rows(matched: pd.DataFrame, axes: list[str],
                  names: tuple[str, str]) -> tuple[list[str], list[list[str]]]:
-    """Header and cells of two studies' matched cases side by side.
+    """Header and cells of two studies' matched cases side by side (the first
+    :data:`MAX_TABLE_ROWS`; :func:`table_note` says so under the table).
 
     Parameters
     ----------
@@ -177,7 +181,7 @@ def matched_rows(matched: pd.DataFrame, axes: list[str],
     """
     header = list(axes) + [f"{n}: {h}" for h, _ in MATCHED_COLUMNS.values() for n in names]
     rows = []
-    for _, row in matched.iterrows():
+    for _, row in matched.head(MAX_TABLE_ROWS).iterrows():
         cells = [format_value(row[a]) for a in axes]
         for column, (_, fmt) in MATCHED_COLUMNS.items():
             for name in names:

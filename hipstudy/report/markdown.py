@@ -62,8 +62,11 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
         for name, sentences in content.differences.items():
             lines += [f"### {name} against {content.studies[0].name}", ""]
             lines += [f"- {_safe(s)}" for s in sentences] + [""]
-            lines += _table(*matched_rows(content.matched_tables[name], content.shared_axes,
+            matched = content.matched_tables[name]
+            lines += _table(*matched_rows(matched, content.shared_axes,
                                           (content.studies[0].name, name)))
+            if table_note(matched, matched=True):
+                lines += [table_note(matched, matched=True), ""]
     lines += ["## Cases", "", content.panel_selection, "", *content.notes, ""]
     for panel in content.panels:
         lines += [f"### {_safe(panel.label)}", "", _safe(panel.summary), ""]

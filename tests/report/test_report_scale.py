@@ -9,6 +9,7 @@ import pytest
 import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+from hipstudy.report import compare
 from hipstudy.report.comparison_figures import (
     CLASS_ORDER,
     EMPTY_PANEL_NOTES,
@@ -25,6 +26,7 @@ from hipstudy.report.content import (
     DISPLAY_COLUMNS,
     MAX_TABLE_ROWS,
     display_rows,
+    matched_rows,
     table_note,
 )
 from hipstudy.report.data import _same_config
@@ -95,6 +97,18 @@ def test_results_table_lists_the_first_rows_and_says_so():
     assert table_note(table) == (f"The first {MAX_TABLE_ROWS} of {MAX_TABLE_ROWS + 1} cases "
                                  "(grid order); every case is in summary.csv.")
     assert table_note(table.head(MAX_TABLE_ROWS)) == ""
+
+
+def test_matched_cases_table_is_bounded_too():
+    # Two compared 10^5-case studies matched 10^5 rows into one HTML/Markdown table.
+    base, other = _table(MAX_TABLE_ROWS + 5, 1), _table(MAX_TABLE_ROWS + 5, 1)
+    matched = compare.matched_cases(base, other, ["clearance_mm"], ("a", "b"))
+    assert len(matched) == MAX_TABLE_ROWS + 5
+    header, rows = matched_rows(matched, ["clearance_mm"], ("a", "b"))
+    assert len(rows) == MAX_TABLE_ROWS and rows[-1][0] == f"{(MAX_TABLE_ROWS - 1) * 0.5:g}"
+    assert table_note(matched, matched=True) == (
+        f"The first {MAX_TABLE_ROWS} of {MAX_TABLE_ROWS + 5} matched cases (grid order); "
+        "every case of both studies is in summary.csv (its study column).")
 
 
 CONFIG = ("implant:\n  cup_radius_mm: {r}\n  clearance_mm: 0.05\nfriction:\n  dynamic: {mu}\n"

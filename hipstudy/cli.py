@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 import signal
 import sys
 import threading
@@ -37,6 +38,9 @@ EXIT_FAILED_CASES = 1
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+MAX_LISTED_FAILURES = 20
+"""Failed cases ``run`` and ``status`` list one per line; the rest are counted, with the query
+that lists them."""
 DEFAULT_QUERY_VARS = ("status", "max_penetration", "peak_normal_force", "dominant_frequency",
                       "response_class", "error")
 
@@ -134,14 +138,23 @@ def cmd_run(args: argparse.Namespace) -> int:
                         argv=sys.argv, repair=args.repair)
     print(f"{plan.store}: {summary.ok} ok, {summary.failed} failed, {summary.skipped} "
           f"skipped (already done) in {summary.elapsed_s:.1f} s")
-    for labels, error in summary.failures:
-        where = ", ".join(f"{k}={v}" for k, v in labels.items()) or "the case"
-        print(f"  failed: {where}: {error}")
+    print_failures(summary.failures, plan.store)
     if summary.note:
         print(f"hipstudy: {summary.note}", file=sys.stderr)
     elif not plan.grid.axes:
         print("\n".join(_format_single(open_study(plan.store))))
     return EXIT_FAILED_CASES if summary.failed or summary.unfinished else 0
+
+
+def print_failures(failures: Sequence[tuple[dict, str]], store: object) -> None:
+    """Print the first :data:`MAX_LISTED_FAILURES` failed cases (grid values and error) of
+    ``store``, then how to list the rest: 10^4 failed cases are a query, not a screenful."""
+    for coords, error in failures[:MAX_LISTED_FAILURES]:
+        where = ", ".join(f"{k}={v}" for k, v in coords.items()) or "the case"
+        print(f"  failed: {where}: {error}")
+    if len(failures) > MAX_LISTED_FAILURES:
+        print(f"  … and {len(failures) - MAX_LISTED_FAILURES} more failed cases: hipstudy "
+              f"query {shlex.quote(str(store))} --where \"status == 'failed'\" --vars error")
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -155,9 +168,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     study = status.attrs.get("study", {})
     print(f"{args.store}: study {study.get('name', '?')}, {shape}")
     print("  " + ", ".join(f"{k} {v}" for k, v in status.counts.items()))
-    for coords, error in status.failed:
-        where = ", ".join(f"{d}={v}" for d, v in coords.items()) or "the case"
-        print(f"  failed: {where}: {error}")
+    print_failures(status.failed, args.store)
     prov = status.attrs.get("provenance", {})
     print(f"  created {prov.get('created_at', '?')} on {prov.get('host', '?')} by hipstudy "
           f"{prov.get('hipstudy_version', '?')} ({prov.get('git_commit', '?')})")

@@ -554,8 +554,7 @@ def _interrupted_sentence(args: argparse.Namespace) -> str:
     """What an interruption of ``args.verb`` left behind, and what to do next."""
     verb = args.verb
     if verb == "run":
-        return ("finished cases are kept (the run's record says interrupted); rerun the "
-                "same command to resume.")
+        return "finished cases are kept; rerun the same command to resume."
     if verb == "report":
         return (f"{args.out} holds no finished report (its index.html is written last); "
                 "rerun the same command.")

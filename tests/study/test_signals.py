@@ -29,8 +29,9 @@ SWEEP = ["-m", f"implant.cup_radius_mm=range(18,{18 + N_CASES})", "solver.durati
          "cluster.n_workers=2", "--no-progress"]
 """0.1 s cases (~0.1-0.2 s each): the study lasts a few seconds, long enough for the
 signal to land after the first cases are written and before the last."""
-RUN_SENTENCE = ("finished cases are kept (the run's record says interrupted); rerun the "
-                "same command to resume.")
+RUN_SENTENCE = "finished cases are kept; rerun the same command to resume."
+"""True however early the signal lands (before the store exists there is nothing to keep);
+the run's record, once written, is closed as interrupted (checked below)."""
 
 
 def _alive_in_group(pgid: int) -> list[int]:

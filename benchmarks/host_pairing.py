@@ -18,8 +18,9 @@ between its cores, in one run, figures side by side:
 
 * each partner's own work rate alone and beside the integration;
 * two divider-bound loops at once: near 1x each on two physical cores, near 2x on one;
-* the steal time the kernel reports over the paired runs (``/proc/stat``: time a
-  hypervisor gave this machine's vCPUs to someone else).
+* the steal time the kernel reports over the whole run, alone and paired runs together
+  (``/proc/stat``: time a hypervisor gave this machine's vCPUs to someone else), beside
+  the CPU time the run's wall time offered (cores x wall).
 
 Every process is started and warmed (numba compiled or loaded from its cache) before a
 common start signal; a partner keeps working until the integration's process is done.
@@ -40,6 +41,7 @@ import os
 import statistics
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
@@ -166,6 +168,7 @@ def paired(subject: str, partner: str, calls: int, duration_s: float
 def measure(calls: int, duration_s: float) -> dict:
     """All figures of one run: each load alone, then each pair at once."""
     steal_before = _steal_jiffies()
+    start = time.perf_counter()
     alone_s = {mode: alone(mode, calls, duration_s) for mode in dict.fromkeys(sum(PAIRS, ()))}
     rows = []
     for subject, partner in PAIRS:
@@ -179,6 +182,7 @@ def measure(calls: int, duration_s: float) -> dict:
     steal = None if steal_before is None else (steal_after - steal_before) / os.sysconf(
         "SC_CLK_TCK")
     return {"duration_s": duration_s, "calls": calls, "pairs": rows, "steal_s": steal,
+            "wall_s": time.perf_counter() - start, "cores": os.cpu_count() or 1,
             "load_average": os.getloadavg()[0]}
 
 
@@ -203,8 +207,10 @@ def main() -> None:
               f"{row['partner_alone_s']:13.4f} -> {row['partner_paired_s']:.4f}  "
               f"{row['partner_ratio']:7.2f}")
     steal = result["steal_s"]
+    offered = result["cores"] * result["wall_s"]
     print("steal time over the run: " + ("unknown (no /proc/stat)" if steal is None
-                                          else f"{steal:.2f} CPU-s"))
+                                          else f"{steal:.2f} CPU-s") +
+          f" of {offered:.0f} CPU-s ({result['cores']} cores x {result['wall_s']:.0f} s)")
     print(f"host load average {result['load_average']:.2f} (this script's two processes "
           "count for up to 2)")
 

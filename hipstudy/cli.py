@@ -510,8 +510,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if rest:
         args.overrides += rest
     handler: Callable[[argparse.Namespace], int] = args.handler
-    previous = _stop_on_sigterm()
+    restore: Callable[[], None] | None = None
     try:
+        restore = _stop_on_sigterm()
         return handler(args)
     except HipstudyError as exc:
         print(f"hipstudy: error: {_one_line(str(exc))}", file=sys.stderr)
@@ -527,13 +528,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"hipstudy: error: {_one_line(_fault_sentence(args, exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        if restore is not None:
+            restore()
 
 
-def _stop_on_sigterm() -> signal.Handlers | Callable | None:
+def _stop_on_sigterm() -> Callable[[], None] | None:
     """Make SIGTERM stop this command as Ctrl-C does (raise :class:`Terminated`) and
-    return the handler it replaced; ``None`` off the main thread (a library caller's).
+    return what puts the handler it replaced back; ``None`` off the main thread (a
+    library caller's), where no handler can be installed.
 
     A batch system ends a job with SIGTERM, then SIGKILL some seconds later (SLURM's
     ``KillWait``, 30 s by default): in between the run closes its record, keeps its
@@ -547,7 +549,10 @@ def _stop_on_sigterm() -> signal.Handlers | Callable | None:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         raise Terminated
 
-    return signal.signal(signal.SIGTERM, terminate)
+    previous = signal.signal(signal.SIGTERM, terminate)
+    # None: a handler installed outside Python, which cannot be put back; the default.
+    return lambda: signal.signal(signal.SIGTERM,
+                                 signal.SIG_DFL if previous is None else previous)
 
 
 def _interrupted_sentence(args: argparse.Namespace) -> str:
@@ -556,7 +561,7 @@ def _interrupted_sentence(args: argparse.Namespace) -> str:
     if verb == "run":
         return "finished cases are kept; rerun the same command to resume."
     if verb == "report":
-        return (f"{args.out} holds no finished report (its index.html is written last); "
+        return (f"{args.out} may hold a partial report (its index.html is written last); "
                 "rerun the same command.")
     if verb == "wav":
         return f"{args.out} was not written; rerun the same command."

@@ -9,6 +9,8 @@ import numpy as np
 from scipy import signal
 from scipy.io import wavfile
 
+from hipstudy.files import written_whole
+
 FULL_SCALE_FRACTION = 0.9
 """Peak level of the written audio, as a fraction of 16-bit full scale (headroom)."""
 CROSSFADE_S = 0.01
@@ -110,8 +112,8 @@ def write_audio(audio: np.ndarray, audio_rate_hz: int, path: str | Path,
     audio_rate_hz : int
         Their rate [Hz].
     path : str or pathlib.Path
-        Output file; parent folders are created. Written whole or not at all: into a
-        hidden ``.NAME.partial`` beside it, then renamed over it.
+        Output file; parent folders are created. Written whole or not at all
+        (:func:`hipstudy.files.written_whole`).
     full_scale : float, optional
         The value [unit] written at 0.9 of 16-bit full scale; files written with one
         ``full_scale`` compare by ear. Default: this file's own peak (loudest possible).
@@ -131,12 +133,8 @@ def write_audio(audio: np.ndarray, audio_rate_hz: int, path: str | Path,
     pcm = np.round(audio * np.iinfo(np.int16).max).astype(np.int16)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.name}.partial")  # renamed over path when complete
-    try:
-        wavfile.write(partial, int(audio_rate_hz), pcm)
-        partial.replace(path)
-    finally:
-        partial.unlink(missing_ok=True)
+    with written_whole(path) as out:
+        wavfile.write(out, int(audio_rate_hz), pcm)
     return path
 
 

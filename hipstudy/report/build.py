@@ -18,6 +18,7 @@ import xarray as xr
 
 from hipstudy.analysis.sound import relative_level_db, squeak_audio, write_audio
 from hipstudy.errors import StoreError
+from hipstudy.files import written_whole
 from hipstudy.report import compare
 from hipstudy.report.case_figures import (
     PENETRATION_ACCELERATION_NOTE,
@@ -75,10 +76,22 @@ SPATIAL_PANEL_NOTE = (
 """Note of a spatial case's panel."""
 FIGURES_DIR = "figures"
 ENTRY_FILES = ("summary.csv", "report.md", "index.html")
-"""The report's own files, written last and in this order (``index.html`` last of all):
-removed before a report is built into a folder, so that a report left half-written
-(interrupted, or failed) has no ``index.html`` showing an older report's text over the
-new figures."""
+"""The report's own files, written last, each whole (:func:`hipstudy.files.written_whole`),
+``index.html`` last of all. Removed before a report is built into a folder that holds an
+older hipstudy report (:func:`is_report_folder`), so that a report left half-written
+(interrupted, or failed) has no ``index.html`` showing the older text over new figures;
+files of the same names that hipstudy did not write are only replaced at the end."""
+REPORT_TITLE = "<title>hipstudy report:"
+"""How an ``index.html`` written by hipstudy begins its title (:func:`is_report_folder`)."""
+
+
+def is_report_folder(out_dir: Path) -> bool:
+    """True if ``out_dir`` holds an ``index.html`` that hipstudy wrote (by its title)."""
+    try:
+        with open(out_dir / "index.html", encoding="utf-8", errors="replace") as index:
+            return REPORT_TITLE in index.read(4096)
+    except OSError:
+        return False
 AUDIO_DIR = "audio"
 
 REPORT_AUDIO_RATE_HZ = 22050
@@ -237,8 +250,9 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
                               cases_frame(ds) if cases is not None else None)
                   for s, ds in zip(sections, datasets, strict=True)]
     out_dir.mkdir(parents=True, exist_ok=True)
-    for entry in ENTRY_FILES:  # a report left half-written must not open as a whole one
-        (out_dir / entry).unlink(missing_ok=True)
+    if is_report_folder(out_dir):  # a report left half-written must not open as a whole one
+        for entry in ENTRY_FILES:
+            (out_dir / entry).unlink(missing_ok=True)
     (out_dir / FIGURES_DIR).mkdir(exist_ok=True)
 
     tables = [StudyTable(s.name, s.table, tuple(s.axes),
@@ -307,7 +321,8 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
     else:
         summary = summary[["study", *[c for c in summary.columns if c != "study"]]]
     summary_csv, markdown, index = (out_dir / entry for entry in ENTRY_FILES)
-    summary.to_csv(summary_csv, index=False)
+    with written_whole(summary_csv) as partial:
+        summary.to_csv(partial, index=False)
     write_markdown(content, markdown)
     return write_html(content, index)
 

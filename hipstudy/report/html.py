@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from hipstudy.files import written_whole
 from hipstudy.report.content import (
     ReportContent,
     StudySection,
@@ -243,5 +244,6 @@ def write_html(content: ReportContent, path: Path) -> Path:
     out.append("<p>" + escape(" ".join(model_summary(content))) + "</p>")
     out += [_study_details(s, several) for s in content.studies]
     out.append("</body></html>")
-    path.write_text("\n".join(out), encoding="utf-8")
+    with written_whole(path) as partial:
+        partial.write_text("\n".join(out), encoding="utf-8")
     return path

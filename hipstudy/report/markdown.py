@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hipstudy.files import written_whole
 from hipstudy.report.content import (
     ReportContent,
     display_rows,
@@ -79,5 +80,6 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
             lines += [f"![{_safe(entry.title)}]({entry.path})", "", _safe(entry.caption), ""]
         if panel.note:
             lines += [_safe(panel.note), ""]
-    path.write_text("\n".join(lines), encoding="utf-8")
+    with written_whole(path) as partial:
+        partial.write_text("\n".join(lines), encoding="utf-8")
     return path

@@ -365,7 +365,9 @@ def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Cl
                                 category=UserWarning)
         local = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                              dashboard_address=cluster.get("dashboard_address", ":8787"),
-                             silence_logs=logging.ERROR, preload=[EMBEDDED_PRELOAD])
+                             silence_logs=logging.ERROR,
+                             preload=[*dask.config.get("distributed.worker.preload", []),
+                                      EMBEDDED_PRELOAD])  # the user's preloads kept
     with local, Client(local) as client:
         yield client
 

@@ -13,7 +13,10 @@ end with the driver whatever happens to it: each exits when the pipe to its pare
 closes (``distributed.process``), ``kill -9`` of the driver included.
 
 Workers started any other way (``dask worker`` by hand, a batch system's jobs) keep
-dask's own handling: stopping one of those is a decision about that worker.
+dask's own handling: stopping one of those is a decision about that worker. Two side
+effects, neither on hipstudy's own path: dask's memory-limit restart of a worker, which
+sends SIGTERM first, falls through to its SIGKILL on the next check (~0.1 s later); and
+a child process a case started would inherit the ignored signals (cases start none).
 """
 
 from __future__ import annotations

@@ -18,16 +18,16 @@ atomically.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import json
-import os
-import tempfile
 from importlib import metadata
 from pathlib import Path
 
 from hipstudy.config.identity import canonical_container, canonical_json
 from hipstudy.config.resolved import config_from_yaml, load_resolved
+from hipstudy.files import written_whole
 from hipstudy.study.preload import local_numba_cache
 from hipstudy.study.store import VariableSpec, schema_of
 
@@ -122,14 +122,7 @@ def _write_atomically(folder: Path, path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file and a rename (readers see the
     whole file or none); a read-only or full cache folder only costs the next run the
     probe."""
-    temporary = None
-    try:
+    with contextlib.suppress(OSError):
         folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile("w", dir=folder, suffix=".tmp",
-                                         delete=False) as out:
-            temporary = out.name
-            out.write(text)
-        os.replace(temporary, path)
-    except OSError:
-        if temporary is not None:
-            Path(temporary).unlink(missing_ok=True)
+        with written_whole(path) as partial:
+            partial.write_text(text)

@@ -14,6 +14,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -46,6 +47,8 @@ def _alive_in_group(pgid: int) -> list[int]:
     return alive
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"),
+                    reason="reads process groups from /proc")
 @pytest.mark.parametrize(("signum", "code", "what"), [
     (signal.SIGINT, cli.EXIT_INTERRUPTED, "interrupted"),
     # ~25 s; CI runs it with make test-slow (the handler itself is tested in-process below)
@@ -100,7 +103,7 @@ def test_a_signalled_study_closes_its_record_and_resumes(tmp_path, signum, code,
     (["wav", "S.zarr", "--case", "0", "--out", "s.wav"],
      "s.wav was not written; rerun the same command."),
     (["report", "S.zarr", "--out", "rep"],
-     "rep holds no finished report (its index.html is written last); rerun the same "
+     "rep may hold a partial report (its index.html is written last); rerun the same "
      "command."),
     (["run", "solver.duration_s=0.01"], RUN_SENTENCE),
 ])
@@ -119,6 +122,8 @@ def test_each_verb_says_what_an_interruption_left(argv, sentence, raised, code, 
     assert capsys.readouterr().err == f"hipstudy: {what}; {sentence}\n"
 
 
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="a real SIGTERM with no handler (off the main thread) ends pytest")
 def test_sigterm_becomes_terminated_and_the_handler_is_restored(monkeypatch, capsys):
     # A real SIGTERM delivered while a verb runs: raised as Terminated in the main thread
     # (so every cleanup of Ctrl-C runs), exit 143; afterwards the caller's handler is back.

@@ -8,6 +8,7 @@ fast.
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -83,6 +84,42 @@ older hipstudy report (:func:`is_report_folder`), so that a report left half-wri
 files of the same names that hipstudy did not write are only replaced at the end."""
 REPORT_TITLE = "<title>hipstudy report:"
 """How an ``index.html`` written by hipstudy begins its title (:func:`is_report_folder`)."""
+
+
+MANIFEST = ".hipstudy-report.json"
+"""The files a report wrote, relative to its folder: the next report into the folder
+removes those it does not write again (an older report's case figures and audio)."""
+
+
+def report_files(content: ReportContent) -> set[str]:
+    """Every file of the report ``content`` describes, relative to its folder."""
+    files = set(ENTRY_FILES) | {entry.path for entry in content.comparisons}
+    for panel in content.panels:
+        files |= {p for p in (panel.figure, panel.audio) if p}
+        files |= {entry.path for entry in panel.extra_figures}
+    return files
+
+
+def _manifest(out_dir: Path) -> set[str]:
+    """The files the report in ``out_dir`` listed as its own (none if it has no list)."""
+    try:
+        listed = json.loads((out_dir / MANIFEST).read_text(encoding="utf-8"))["files"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return set()
+    return {name for name in listed if isinstance(name, str)}
+
+
+def _replace_manifest(out_dir: Path, files: set[str], earlier: set[str]) -> None:
+    """List ``files`` as the report's own, then remove the ``earlier`` report's files this
+    one did not write: only plain files inside ``out_dir`` that a hipstudy report listed,
+    so nothing else in the folder is touched."""
+    with written_whole(out_dir / MANIFEST) as partial:
+        partial.write_text(json.dumps({"files": sorted(files)}, indent=1), encoding="utf-8")
+    root = out_dir.resolve()
+    for name in sorted(earlier - files - {MANIFEST}):
+        path = out_dir / name
+        if not path.is_symlink() and path.is_file() and path.resolve().is_relative_to(root):
+            path.unlink()
 
 
 def is_report_folder(out_dir: Path) -> bool:
@@ -250,7 +287,9 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
                               cases_frame(ds) if cases is not None else None)
                   for s, ds in zip(sections, datasets, strict=True)]
     out_dir.mkdir(parents=True, exist_ok=True)
+    earlier = set()
     if is_report_folder(out_dir):  # a report left half-written must not open as a whole one
+        earlier = _manifest(out_dir)
         for entry in ENTRY_FILES:
             (out_dir / entry).unlink(missing_ok=True)
     (out_dir / FIGURES_DIR).mkdir(exist_ok=True)
@@ -324,7 +363,9 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
     with written_whole(summary_csv) as partial:
         summary.to_csv(partial, index=False)
     write_markdown(content, markdown)
-    return write_html(content, index)
+    write_html(content, index)
+    _replace_manifest(out_dir, report_files(content), earlier)
+    return index
 
 
 def build_report(stores: list[str | Path], out_dir: str | Path,

@@ -1,12 +1,13 @@
 """An interrupted report never opens as a whole one: its ``index.html`` is written last, and
-an older report's entry files are removed before the new figures overwrite theirs."""
+an older report's entry files are removed before the new figures overwrite theirs; a
+finished report removes the older report's files it did not write again."""
 
 from __future__ import annotations
 
 import pytest
 
 from hipstudy.report import build_report
-from hipstudy.report.build import ENTRY_FILES
+from hipstudy.report.build import ENTRY_FILES, MANIFEST, _manifest
 
 
 def test_an_interrupted_report_has_no_index_over_new_figures(grid_store, tmp_path,
@@ -44,3 +45,24 @@ def test_files_hipstudy_did_not_write_are_kept_by_a_failed_report(grid_store, tm
     with pytest.raises(KeyboardInterrupt):
         build_report([grid_store], out)
     assert (out / "index.html").read_text() == "<html><title>my lab page</title></html>"
+
+
+def test_a_new_report_removes_the_older_reports_files_it_does_not_write(grid_store, tmp_path):
+    # Case figures and audio of another --cases selection would otherwise sit beside the
+    # new report's as if they belonged to it; the user's own files are not touched.
+    out = tmp_path / "report"
+    build_report([grid_store], out, cases="cup_radius_mm == 25")
+    first = _manifest(out)
+    assert first and all((out / name).is_file() for name in first)
+    mine = out / "figures" / "my_notes.png"
+    mine.write_bytes(b"not hipstudy's")
+    build_report([grid_store], out, cases="cup_radius_mm == 16")
+    second = _manifest(out)
+    gone = first - second
+    assert any(name.endswith(".wav") for name in gone)  # the r = 25 mm cases' audio
+    assert not any((out / name).exists() for name in gone)
+    assert all((out / name).is_file() for name in second)
+    assert mine.read_bytes() == b"not hipstudy's"
+    # Every file under the folder is the new report's, its manifest or the user's.
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+    assert on_disk == second | {MANIFEST, "figures/my_notes.png"}

@@ -26,6 +26,7 @@ import shlex
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
@@ -511,6 +512,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.overrides += rest
     handler: Callable[[argparse.Namespace], int] = args.handler
     restore: Callable[[], None] | None = None
+    # Expected and never shown (hipstudy.study.store.CONSOLIDATED_WARNING), however a
+    # Ctrl-C interleaves with zarr's IO thread; a literal, to keep zarr out of the import.
+    warnings.filterwarnings("ignore", message="Consolidated metadata is currently not",
+                            category=UserWarning)
     try:
         restore = _stop_on_sigterm()
         return handler(args)

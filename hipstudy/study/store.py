@@ -530,6 +530,13 @@ def update_attrs(path: str | Path, attrs: Mapping) -> None:
         consolidate(path)
 
 
+CONSOLIDATED_WARNING = "Consolidated metadata is currently not"
+"""How zarr-python's warning begins that consolidated metadata, which it writes for format 3
+(as xarray reads it), is not yet in the format 3 specification: expected, never shown.
+The CLI filters it for the whole process too (:func:`hipstudy.cli.main`): zarr warns from
+its IO thread, so a Ctrl-C that ends :func:`consolidate`'s wait early would let it out."""
+
+
 def consolidate(path: str | Path) -> None:
     """Write the consolidated metadata (every array's metadata in the root ``zarr.json``),
     so a plain ``xr.open_zarr(store)`` opens the store in one read, without a warning.
@@ -539,10 +546,7 @@ def consolidate(path: str | Path) -> None:
     stays valid while workers write in parallel.
     """
     with warnings.catch_warnings():
-        # zarr-python writes consolidated metadata for format 3 (as xarray reads it) but
-        # warns that it is not yet in the format 3 specification.
-        warnings.filterwarnings("ignore", message="Consolidated metadata is currently not",
-                                category=UserWarning)
+        warnings.filterwarnings("ignore", message=CONSOLIDATED_WARNING, category=UserWarning)
         zarr.consolidate_metadata(zarr_store(path), zarr_format=3)
 
 

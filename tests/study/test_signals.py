@@ -16,6 +16,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -23,6 +24,7 @@ import pytest
 from hipstudy import cli
 from hipstudy.errors import Terminated
 from hipstudy.study.query import open_study
+from hipstudy.study.store import CONSOLIDATED_WARNING
 from tests.study.conftest import hipstudy_env, kill_mid_study, run_cli, written_cases
 
 N_CASES = 16
@@ -140,3 +142,14 @@ def test_sigterm_becomes_terminated_and_the_handler_is_restored(monkeypatch, cap
     assert time.monotonic() - start < 5.0  # the sleep was cut short (bound only vs 10 s)
     assert capsys.readouterr().err == "hipstudy: terminated (SIGTERM); nothing was changed.\n"
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_the_cli_never_shows_zarrs_consolidated_metadata_warning(capsys):
+    # zarr warns from its IO thread: a Ctrl-C that ends consolidate()'s wait early let the
+    # warning out past consolidate's own filter (seen on stderr after an interrupted run).
+    # The CLI filters it for the process; its literal must stay the store's pattern.
+    with warnings.catch_warnings():
+        assert cli.main(["completion", "bash"]) == 0
+        patterns = [f[1].pattern for f in warnings.filters if f[0] == "ignore" and f[1]]
+    assert CONSOLIDATED_WARNING in patterns
+    capsys.readouterr()

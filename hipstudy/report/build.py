@@ -76,6 +76,7 @@ SPATIAL_PANEL_NOTE = (
     "penetration reaches tens of µm).")
 """Note of a spatial case's panel."""
 FIGURES_DIR = "figures"
+AUDIO_DIR = "audio"
 ENTRY_FILES = ("summary.csv", "report.md", "index.html")
 """The report's own files, written last, each whole (:func:`hipstudy.files.written_whole`),
 ``index.html`` last of all. Removed before a report is built into a folder that holds an
@@ -84,11 +85,10 @@ older hipstudy report (:func:`is_report_folder`), so that a report left half-wri
 files of the same names that hipstudy did not write are only replaced at the end."""
 REPORT_TITLE = "<title>hipstudy report:"
 """How an ``index.html`` written by hipstudy begins its title (:func:`is_report_folder`)."""
-
-
 MANIFEST = ".hipstudy-report.json"
 """The files a report wrote, relative to its folder: the next report into the folder
-removes those it does not write again (an older report's case figures and audio)."""
+removes those it does not write again (an older report's case figures and audio), also
+after a report that was interrupted (its entry files gone, its manifest still there)."""
 
 
 def report_files(content: ReportContent) -> set[str]:
@@ -129,7 +129,7 @@ def is_report_folder(out_dir: Path) -> bool:
             return REPORT_TITLE in index.read(4096)
     except OSError:
         return False
-AUDIO_DIR = "audio"
+
 
 REPORT_AUDIO_RATE_HZ = 22050
 """Audio rate of a report's squeak WAVs [Hz]: its Nyquist frequency (11 kHz) is above the
@@ -287,9 +287,8 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
                               cases_frame(ds) if cases is not None else None)
                   for s, ds in zip(sections, datasets, strict=True)]
     out_dir.mkdir(parents=True, exist_ok=True)
-    earlier = set()
+    earlier = _manifest(out_dir)
     if is_report_folder(out_dir):  # a report left half-written must not open as a whole one
-        earlier = _manifest(out_dir)
         for entry in ENTRY_FILES:
             (out_dir / entry).unlink(missing_ok=True)
     (out_dir / FIGURES_DIR).mkdir(exist_ok=True)

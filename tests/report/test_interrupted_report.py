@@ -10,6 +10,12 @@ from hipstudy.report import build_report
 from hipstudy.report.build import ENTRY_FILES, MANIFEST, _manifest
 
 
+def _interrupt(*args: object, **kwargs: object) -> None:
+    """Stands for the report's audio step: Ctrl-C once the figures are written, before the
+    report's text."""
+    raise KeyboardInterrupt
+
+
 def test_an_interrupted_report_has_no_index_over_new_figures(grid_store, tmp_path,
                                                              monkeypatch):
     out = tmp_path / "report"
@@ -18,10 +24,7 @@ def test_an_interrupted_report_has_no_index_over_new_figures(grid_store, tmp_pat
         (out / name).write_text("<!DOCTYPE html><html><head><title>hipstudy report: old"
                                 "</title></head></html>")
 
-    def interrupted(*args, **kwargs):
-        raise KeyboardInterrupt  # Ctrl-C once the figures are written, before the text
-
-    monkeypatch.setattr("hipstudy.report.build._write_audio", interrupted)
+    monkeypatch.setattr("hipstudy.report.build._write_audio", _interrupt)
     with pytest.raises(KeyboardInterrupt):
         build_report([grid_store], out)
     # The new figures are there; the old index.html, report.md and summary.csv, which
@@ -38,10 +41,7 @@ def test_files_hipstudy_did_not_write_are_kept_by_a_failed_report(grid_store, tm
     out.mkdir()
     (out / "index.html").write_text("<html><title>my lab page</title></html>")
 
-    def interrupted(*args, **kwargs):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr("hipstudy.report.build._write_audio", interrupted)
+    monkeypatch.setattr("hipstudy.report.build._write_audio", _interrupt)
     with pytest.raises(KeyboardInterrupt):
         build_report([grid_store], out)
     assert (out / "index.html").read_text() == "<html><title>my lab page</title></html>"
@@ -66,3 +66,20 @@ def test_a_new_report_removes_the_older_reports_files_it_does_not_write(grid_sto
     # Every file under the folder is the new report's, its manifest or the user's.
     on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
     assert on_disk == second | {MANIFEST, "figures/my_notes.png"}
+
+
+def test_the_older_reports_files_are_pruned_after_an_interrupted_report(grid_store, tmp_path,
+                                                                        monkeypatch):
+    # The interrupted report removed the entry files, index.html included, but not the
+    # manifest: the next finished report still knows the older report's files.
+    out = tmp_path / "report"
+    build_report([grid_store], out, cases="cup_radius_mm == 25")
+    first = _manifest(out)
+    with monkeypatch.context() as patch:
+        patch.setattr("hipstudy.report.build._write_audio", _interrupt)
+        with pytest.raises(KeyboardInterrupt):
+            build_report([grid_store], out, cases="cup_radius_mm == 16")
+    assert not (out / "index.html").exists()
+    build_report([grid_store], out, cases="cup_radius_mm == 16")
+    gone = first - _manifest(out)
+    assert gone and not any((out / name).exists() for name in gone)

@@ -27,9 +27,10 @@ def _worker_state() -> tuple[bool, bool, str]:
 def test_embedded_workers_ignore_driver_signals_and_keep_user_preloads(tmp_path):
     user = tmp_path / "user_preload.py"
     user.write_text(USER_PRELOAD)
+    driver_sigint = signal.getsignal(signal.SIGINT)  # pytest-xdist's workers set their own
     with dask.config.set({"distributed.worker.preload": [str(user)]}), \
             dask_client({"name": "local", "n_workers": 1, "dashboard_address": ":0"}) as client:
         states = client.run(_worker_state)
     assert list(states.values()) == [(True, True, "ran")]
-    # The driver's own handlers are untouched (Ctrl-C still interrupts it).
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # The driver's own handler is untouched (Ctrl-C still interrupts it).
+    assert signal.getsignal(signal.SIGINT) is driver_sigint

@@ -215,8 +215,8 @@ def write_html(content: ReportContent, path: Path) -> Path:
             header, rows = matched_rows(matched, content.shared_axes, (base, name))
             numeric = {k for k, h in enumerate(header) if h.endswith(NUMERIC_HEADERS)}
             out.append(f'<div class="scroll">{_table(header, rows, numeric, "matched")}</div>')
-            if table_note(matched, matched=True):
-                out.append(f'<p class="note">{escape(table_note(matched, matched=True))}</p>')
+            if note := table_note(matched, matched=True):
+                out.append(f'<p class="note">{escape(note)}</p>')
 
     out.append('<h2 id="cases">Cases</h2>')
     out.append(f'<p class="note">{escape(content.panel_selection)} '

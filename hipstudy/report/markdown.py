@@ -66,8 +66,8 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
             matched = content.matched_tables[name]
             lines += _table(*matched_rows(matched, content.shared_axes,
                                           (content.studies[0].name, name)))
-            if table_note(matched, matched=True):
-                lines += [table_note(matched, matched=True), ""]
+            if note := table_note(matched, matched=True):
+                lines += [note, ""]
     lines += ["## Cases", "", content.panel_selection, "", *content.notes, ""]
     for panel in content.panels:
         lines += [f"### {_safe(panel.label)}", "", _safe(panel.summary), ""]

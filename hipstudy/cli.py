@@ -12,10 +12,11 @@ Verbs (``hipstudy VERB --help`` for each):
 - ``completion bash|zsh``: the shell completion script (verbs, options, groups, keys)
 
 Exit codes: 0 success, 1 some case failed (or ``check`` found damaged cases), 2 a user
-error or a fault (one line on stderr, nothing written), 130 interrupted by Ctrl-C (SIGINT)
-and 143 by SIGTERM (``scancel``, a batch job's time limit): either way finished cases are
-kept and the run's record is closed as interrupted; rerun the same command to resume. No
-fault prints a traceback unless ``HIPSTUDY_TRACEBACK=1`` is set.
+error or a fault (one line on stderr, nothing written), 130 interrupted by Ctrl-C (SIGINT),
+143 by SIGTERM (``scancel``, a batch job's time limit) and 129 by SIGHUP (the terminal went
+away, unless started under ``nohup``): each way finished cases are kept and the run's record
+is closed as interrupted; rerun the same command to resume. No fault prints a traceback
+unless ``HIPSTUDY_TRACEBACK=1`` is set.
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ from hipstudy.variables import VARIABLES, display
 EXIT_FAILED_CASES = 1
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
+EXIT_TERMINATED = 128 + signal.SIGTERM
+EXIT_HUNG_UP = 128 + signal.SIGHUP
 MAX_LISTED_FAILURES = 20
 """Failed cases ``run`` and ``status`` list one per line; the rest are counted, with the query
 that lists them."""
@@ -517,16 +519,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.filterwarnings("ignore", message="Consolidated metadata is currently not",
                             category=UserWarning)
     try:
-        restore = _stop_on_sigterm()
+        restore = _stop_on_signals()
         return handler(args)
     except HipstudyError as exc:
         print(f"hipstudy: error: {_one_line(str(exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt as exc:
         terminated = isinstance(exc, Terminated)
-        print(f"hipstudy: {'terminated (SIGTERM)' if terminated else 'interrupted'}; "
+        print(f"hipstudy: {exc.what if terminated else 'interrupted'}; "
               f"{_interrupted_sentence(args)}", file=sys.stderr)
-        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
+        return 128 + exc.signum if terminated else EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - every fault ends in one sentence
         if os.environ.get("HIPSTUDY_TRACEBACK"):
             raise
@@ -537,27 +539,66 @@ def main(argv: Sequence[str] | None = None) -> int:
             restore()
 
 
-def _stop_on_sigterm() -> Callable[[], None] | None:
-    """Make SIGTERM stop this command as Ctrl-C does (raise :class:`Terminated`) and
-    return what puts the handler it replaced back; ``None`` off the main thread (a
+def _stop_on_signals() -> Callable[[], None] | None:
+    """Make SIGTERM and SIGHUP stop this command as Ctrl-C does (raise :class:`Terminated`)
+    and return what puts the handlers they replaced back; ``None`` off the main thread (a
     library caller's), where no handler can be installed.
 
     A batch system ends a job with SIGTERM, then SIGKILL some seconds later (SLURM's
     ``KillWait``, 30 s by default): in between the run closes its record, keeps its
-    finished cases, releases its lock and stops its cluster. A second SIGTERM during that
+    finished cases, releases its lock and stops its cluster. A second signal during that
     cleanup ends the process at once (the default action), as a user asking twice expects.
+
+    SIGHUP comes when the terminal goes away (an ssh session dropped, a window closed) and
+    is handled the same way, except where it is ignored (``nohup hipstudy run ...``), which
+    is left as it is, and the hang-ups after the first are ignored. From the first on,
+    whatever the command would print to that terminal goes to ``/dev/null`` (a hung-up
+    terminal fails every write with EIO, which would end the cleanup); output redirected
+    to a file still gets the closing line.
     """
     if threading.current_thread() is not threading.main_thread():
         return None
+    terminal_fds = [fd for fd in (1, 2) if _is_terminal(fd)]
 
-    def terminate(signum: int, frame: object) -> None:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        raise Terminated
+    def stop(signum: int, frame: object) -> None:
+        if signum == signal.SIGHUP:
+            # A hang-up comes more than once (the shell passes it on to its jobs, and the
+            # kernel sends its own to the terminal's foreground group as the shell exits):
+            # the later ones are not a person asking twice.
+            signal.signal(signum, signal.SIG_IGN)
+            _silence(terminal_fds)
+        else:
+            signal.signal(signum, signal.SIG_DFL)
+        raise Terminated(signum)
 
-    previous = signal.signal(signal.SIGTERM, terminate)
-    # None: a handler installed outside Python, which cannot be put back; the default.
-    return lambda: signal.signal(signal.SIGTERM,
-                                 signal.SIG_DFL if previous is None else previous)
+    previous = {}
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            previous[signum] = signal.signal(signum, stop)
+
+    def restore() -> None:
+        for signum, handler in previous.items():
+            # None: a handler installed outside Python, which cannot be put back; the default.
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+
+    return restore
+
+
+def _is_terminal(fd: int) -> bool:
+    try:
+        return os.isatty(fd)
+    except OSError:
+        return False
+
+
+def _silence(fds: Sequence[int]) -> None:
+    """Point ``fds`` (a hung-up terminal) at ``/dev/null``."""
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        for fd in fds:
+            os.dup2(null, fd)
+    finally:
+        os.close(null)
 
 
 def _interrupted_sentence(args: argparse.Namespace) -> str:

@@ -15,6 +15,7 @@ import logging
 import math
 import os
 import re
+import signal
 import socket
 import warnings
 from collections.abc import Iterator
@@ -33,7 +34,7 @@ JOB_KEYS = ("cores", "processes", "memory", "walltime", "queue", "account",
             "job_extra_directives", "job_script_prologue", "local_directory", "interface")
 WORKER_PRELOAD = ["--preload", "hipstudy.study.preload"]
 EMBEDDED_PRELOAD = "hipstudy.study.embedded_worker"
-"""The embedded cluster's worker preload: SIGINT and SIGTERM are the driver's."""
+"""The embedded cluster's worker preload: SIGINT, SIGTERM and SIGHUP are the driver's."""
 JOB_START_TIMEOUT_S = 3600.0
 NO_WORKERS_TIMEOUT_S = 60.0
 """Default ``cluster.no_workers_timeout_s``: how long a study waits with no worker left."""
@@ -359,6 +360,7 @@ def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Cl
     if int(n_workers) < 1:
         raise ConfigError(f"cluster.n_workers={n_workers}: must be >= 1 (or null: all cores).")
     n_workers = min(int(n_workers), n_tasks or int(n_workers))
+    start_resource_tracker()
     with warnings.catch_warnings(), dask.config.set(scheduler_config(cluster)):
         # distributed moves the dashboard to a free port and says so; we print the link.
         warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
@@ -370,6 +372,29 @@ def _dask_client(cluster: dict, n_tasks: int | None, quiet: dict) -> Iterator[Cl
                                       EMBEDDED_PRELOAD])  # the user's preloads kept
     with local, Client(local) as client:
         yield client
+
+
+def start_resource_tracker() -> None:
+    """Start :mod:`multiprocessing`'s resource tracker, if not running, deaf to SIGHUP.
+
+    The embedded cluster's worker processes are spawned through :mod:`multiprocessing`,
+    which first starts a resource-tracker process in the driver's process group. Python
+    makes it ignore SIGINT and SIGTERM, not SIGHUP: a shell whose terminal went away
+    sends SIGHUP to its job's whole group, the tracker died of it and, relaunched, printed
+    a ``KeyError`` traceback for every semaphore the workers released. A signal blocked
+    when the tracker is spawned stays blocked in it (``exec`` keeps the signal mask), so
+    it is started here with SIGHUP blocked; the driver's own SIGHUP, if one comes in that
+    instant, is delivered when it is unblocked.
+    """
+    from multiprocessing import resource_tracker
+
+    hangup = {signal.SIGHUP}
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, hangup)
+    try:
+        resource_tracker.ensure_running()
+    finally:
+        if signal.SIGHUP not in blocked:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, hangup)
 
 
 def dashboard_link(client: Client) -> str:

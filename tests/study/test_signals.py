@@ -1,9 +1,12 @@
-"""Ctrl-C and SIGTERM: a study stops as the user asked, says what it kept, and resumes.
+"""Ctrl-C, SIGTERM and a hung-up terminal: a study stops as the user asked (or as the
+terminal's end forced), says what it kept, and resumes.
 
 A terminal's Ctrl-C sends SIGINT to the whole foreground process group, a batch system's
 ``scancel`` or time limit sends SIGTERM to every process of the job: the driver and the
 embedded cluster's workers alike. The subprocess tests signal the driver's whole process
-group the same way. The sentence each verb prints is checked in-process.
+group the same way. A terminal that goes away (an ssh session dropped) is a real
+pseudo-terminal closed under a real shell. The sentence each verb prints is checked
+in-process.
 """
 
 from __future__ import annotations
@@ -11,6 +14,10 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import pty
+import select
+import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -37,16 +44,40 @@ RUN_SENTENCE = "finished cases are kept; rerun the same command to resume."
 the run's record, once written, is closed as interrupted (checked below)."""
 
 
-def _alive_in_group(pgid: int) -> list[int]:
-    """Processes of group ``pgid`` still running (an exited one not yet reaped by init, a
-    zombie, has ended)."""
+def _alive_in_group(pgid: int, field: int = 2) -> list[int]:
+    """Processes of group ``pgid`` (``field=3``: of session ``pgid``) still running (an
+    exited one not yet reaped by init, a zombie, has ended)."""
     alive = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
         with contextlib.suppress(OSError):
             fields = stat.read_text().rsplit(")", 1)[1].split()
-            if int(fields[2]) == pgid and fields[0] != "Z":
+            if int(fields[field]) == pgid and fields[0] != "Z":
                 alive.append(int(stat.parent.name))
     return alive
+
+
+def _wait_until_gone(pgid: int, field: int = 2) -> list[int]:
+    """Wait (30 s at most: a bound, the workers exit with the driver) until no process of
+    group (``field=3``: session) ``pgid`` runs; return those still running."""
+    deadline = time.monotonic() + 30.0
+    while _alive_in_group(pgid, field) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return _alive_in_group(pgid, field)
+
+
+def _assert_closed_and_resumable(store: Path, cwd: Path) -> None:
+    """The last run's record was closed as interrupted by the driver (not left open, as a
+    kill -9 leaves it) with its ``ok`` count, and the same command finishes the rest."""
+    before = open_study(store, mask=False)
+    ok_before = int((before.status.values == "ok").sum())
+    record = json.loads(json.dumps(before.attrs["runs"]))[-1]
+    assert record["state"] == "interrupted" and "finished_at" in record
+    assert record["ok"] == ok_before
+    rerun = run_cli(["run", *SWEEP, "cluster.n_workers=1", f"study.store={store}"], cwd)
+    assert rerun.returncode == 0, rerun.stderr
+    assert (f"{N_CASES - ok_before} ok, 0 failed, {ok_before} skipped"
+            in rerun.stdout)
+    assert (open_study(store).status.values == "ok").all()
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"),
@@ -80,21 +111,72 @@ def test_a_signalled_study_closes_its_record_and_resumes(tmp_path, signum, code,
     # workers leave both signals to the driver: hipstudy.study.embedded_worker).
     assert driver.returncode == code
     assert err == f"hipstudy: {what}; {RUN_SENTENCE}\n"
-    deadline = time.monotonic() + 30.0  # bound only: the workers exit with the driver
-    while _alive_in_group(driver.pid) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert _alive_in_group(driver.pid) == []
-    before = open_study(store, mask=False)
-    ok_before = int((before.status.values == "ok").sum())
-    record = json.loads(json.dumps(before.attrs["runs"]))[-1]
-    # Closed by the driver, not left open as a kill -9 leaves it.
-    assert record["state"] == "interrupted" and "finished_at" in record
-    assert record["ok"] == ok_before
-    rerun = run_cli(["run", *SWEEP, "cluster.n_workers=1", f"study.store={store}"], tmp_path)
-    assert rerun.returncode == 0, rerun.stderr
-    assert (f"{N_CASES - ok_before} ok, 0 failed, {ok_before} skipped"
-            in rerun.stdout)
-    assert (open_study(store).status.values == "ok").all()
+    assert _wait_until_gone(driver.pid) == []
+    _assert_closed_and_resumable(store, tmp_path)
+
+
+def _hang_up_mid_study(line: str, store: Path, cwd: Path) -> tuple[int, int, float]:
+    """Type ``line`` into an interactive bash on a new pseudo-terminal; once a case is
+    written, close the terminal (the kernel hangs it up: SIGHUP to bash, which sends it on
+    to its jobs, or to the command that ``exec`` made the terminal's own process). Return
+    the session (the terminal's process id), that process's exit code and the time of the
+    hang-up."""
+    pid, terminal = pty.fork()
+    if pid == 0:  # the child: a login-less interactive shell on the new terminal
+        try:
+            os.chdir(cwd)
+            os.execvpe("bash", ["bash", "--norc", "--noprofile", "-i"], hipstudy_env())
+        finally:
+            os._exit(127)
+    deadline = time.monotonic() + 120.0
+    try:
+        os.write(terminal, line.encode())
+        while written_cases(store) < 1 and time.monotonic() < deadline:
+            # Drain the terminal, as a terminal emulator does: a full one blocks its writers.
+            if select.select([terminal], [], [], 0.05)[0]:
+                with contextlib.suppress(OSError):
+                    os.read(terminal, 65536)
+    finally:
+        hung_up_at = time.monotonic()
+        os.close(terminal)
+    _, status = os.waitpid(pid, 0)
+    return pid, os.waitstatus_to_exitcode(status), hung_up_at
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux") or not shutil.which("bash"),
+                    reason="reads sessions from /proc; types into bash")
+def test_a_study_whose_terminal_hangs_up_closes_its_record_and_resumes(tmp_path):
+    # `hipstudy run` typed into a shell, stderr to a file, and the ssh session drops: bash
+    # sends SIGHUP to the job's group, the driver and the embedded cluster's processes.
+    # One sentence in the file and nothing else: no dask traceback from the workers, and
+    # none from multiprocessing's resource tracker, which Python leaves deaf to SIGINT and
+    # SIGTERM only (killed by SIGHUP and relaunched, it printed a KeyError traceback for
+    # each of the workers' semaphores).
+    store = tmp_path / "hung_up.zarr"
+    command = [sys.executable, "-m", "hipstudy.cli", "run", *SWEEP, f"study.store={store}"]
+    session, _, hung_up_at = _hang_up_mid_study(f"{shlex.join(command)} 2> err.log\n",
+                                                store, tmp_path)
+    assert _wait_until_gone(session, field=3) == []
+    # SLURM-like bound as above, a hang would not end (measured: 2-3 s on a loaded host).
+    assert time.monotonic() - hung_up_at < 20.0
+    assert (tmp_path / "err.log").read_text() == f"hipstudy: hung up (SIGHUP); {RUN_SENTENCE}\n"
+    _assert_closed_and_resumable(store, tmp_path)
+
+
+@pytest.mark.slow  # ~25 s; the same handling as above, stderr on the terminal itself
+@pytest.mark.skipif(not sys.platform.startswith("linux") or not shutil.which("bash"),
+                    reason="reads sessions from /proc; types into bash")
+def test_a_study_run_as_the_terminals_own_process_survives_its_hang_up(tmp_path):
+    # `ssh -t host hipstudy run ...` or a terminal window opened on the command: the driver
+    # is the terminal's controlling process, SIGHUP comes from the kernel, and every write
+    # to the hung-up terminal fails (EIO), the closing sentence included. The driver must
+    # still close its record and exit 128 + SIGHUP.
+    store = tmp_path / "hung_up.zarr"
+    command = [sys.executable, "-m", "hipstudy.cli", "run", *SWEEP, f"study.store={store}"]
+    session, code, _ = _hang_up_mid_study(f"exec {shlex.join(command)}\n", store, tmp_path)
+    assert code == cli.EXIT_HUNG_UP == 129
+    assert _wait_until_gone(session, field=3) == []
+    _assert_closed_and_resumable(store, tmp_path)
 
 
 @pytest.mark.parametrize(("argv", "sentence"), [
@@ -112,6 +194,7 @@ def test_a_signalled_study_closes_its_record_and_resumes(tmp_path, signum, code,
 @pytest.mark.parametrize(("raised", "code", "what"), [
     (KeyboardInterrupt, cli.EXIT_INTERRUPTED, "interrupted"),
     (Terminated, cli.EXIT_TERMINATED, "terminated (SIGTERM)"),
+    (Terminated(signal.SIGHUP), cli.EXIT_HUNG_UP, "hung up (SIGHUP)"),
 ])
 def test_each_verb_says_what_an_interruption_left(argv, sentence, raised, code, what,
                                                   monkeypatch, capsys):
@@ -142,6 +225,28 @@ def test_sigterm_becomes_terminated_and_the_handler_is_restored(monkeypatch, cap
     assert time.monotonic() - start < 5.0  # the sleep was cut short (bound only vs 10 s)
     assert capsys.readouterr().err == "hipstudy: terminated (SIGTERM); nothing was changed.\n"
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="signal handlers are set on the main thread only")
+def test_nohup_is_respected_and_sighup_is_handled_otherwise(monkeypatch, capsys):
+    # Under `nohup` SIGHUP is ignored from the start: hipstudy leaves it so (the user asked
+    # to outlive the terminal). Otherwise it is handled while a verb runs, and the caller's
+    # handler is back afterwards.
+    seen = []
+    monkeypatch.setattr(cli, "cmd_status", lambda args: seen.append(
+        signal.getsignal(signal.SIGHUP)) or 0)
+    before = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        assert cli.main(["status", "S.zarr"]) == 0
+        assert seen[-1] is signal.SIG_IGN
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+        assert cli.main(["status", "S.zarr"]) == 0
+        assert callable(seen[-1])
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_DFL
+    finally:
+        signal.signal(signal.SIGHUP, before)
 
 
 def test_the_cli_never_shows_zarrs_consolidated_metadata_warning(capsys):

@@ -119,7 +119,22 @@ def _print_configs(plan: object, which: str) -> None:
             more = "" if which == "all" else " (--cfg all prints every case)"
             print(f"{'---' + chr(10) if number > 1 else ''}# case {number} of "
                   f"{len(plan.cases)}: {labels}{more}")
-        print(case.config_yaml, end="")
+        print(_with_store(case.config_yaml, str(plan.store)), end="")
+
+
+def _with_store(config_yaml: str, store: str) -> str:
+    """``config_yaml`` with ``study.store`` the store the run writes: a run with overrides
+    and no ``study.store`` of its own writes a store named for them, not the default."""
+    lines = config_yaml.splitlines(keepends=True)
+    in_study = False
+    for i, line in enumerate(lines):
+        if not line.startswith(" "):
+            in_study = line.rstrip() == "study:"
+        elif in_study and line.startswith("  store: "):
+            given = line[len("  store: "):].strip()
+            if given.strip("'\"") != store:
+                lines[i] = f"  store: {store}  # named for the overrides (default {given})\n"
+    return "".join(lines)
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -189,6 +189,37 @@ def split_overrides(overrides: Sequence[str]) -> tuple[list[str], list[tuple[str
     return fixed, sweeps
 
 
+Sweeps = Sequence[tuple[str, Sequence[str]]]
+
+
+def command_line_first(file_axes: Sweeps, file_zips: Mapping[str, Sequence[str]],
+                       cli_fixed: Sequence[str], cli_axes: Sweeps,
+                       ) -> tuple[list[tuple[str, Sequence[str]]], dict[str, list[str]]]:
+    """The study file's sweeps and zips less what the command line sets again.
+
+    The command line wins over the study file, for sweeps as for fixed values (Hydra's
+    rule for a sweeper's ``params`` too): ``--study demo implant.cup_radius_mm=20`` runs
+    the demo grid at 20 mm only, ``-m implant.cup_radius_mm=20,14`` sweeps those instead.
+    A key set again leaves the zips it was in; a zip left with one key is no zip.
+
+    Returns
+    -------
+    file_axes : list of (key, values)
+        The study file's sweeps that the command line does not set.
+    zips : dict of str to list of str
+        The study file's zips, without the keys the command line sets.
+    """
+    given = {_key_name(o.get_key_element()) for o in _parse(cli_fixed)}
+    given |= {_key_name(key) for key, _ in cli_axes}
+    axes = [(key, values) for key, values in file_axes if _key_name(key) not in given]
+    zips = {}
+    for name, keys in file_zips.items():
+        kept = [str(k) for k in keys if _key_name(str(k)) not in given]
+        if len(kept) > 1 or len(kept) == len(keys):
+            zips[str(name)] = kept
+    return axes, zips
+
+
 def parameter_names(keys: Sequence[str]) -> dict[str, str]:
     """Readable names of dotted config keys, as grid dims and query columns.
 

@@ -26,7 +26,14 @@ from hipstudy.config import compose
 from hipstudy.errors import ConfigError
 from hipstudy.study.cases import CaseBuilder, config_yaml
 from hipstudy.study.definition import StudyDefinition
-from hipstudy.study.grid import Grid, GridCase, build_grid, split_overrides, zip_coordinates
+from hipstudy.study.grid import (
+    Grid,
+    GridCase,
+    build_grid,
+    command_line_first,
+    split_overrides,
+    zip_coordinates,
+)
 from hipstudy.study.objectstore import location
 from hipstudy.study.preload import PROBE_DURATION_S
 from hipstudy.study.probe import cached_schema
@@ -296,8 +303,9 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     study_name = [f"study.name={definition.name}"]
     duration = os.environ.get(DURATION_ENV)
     env_fixed = [f"solver.duration_s={duration}"] if duration else []
+    file_axes, file_zips = command_line_first(file_axes, definition.zips, cli_fixed, cli_axes)
     grid = build_grid(study_name + file_fixed + cli_fixed + env_fixed, file_axes + cli_axes,
-                      {**definition.zips, **(zips or {})})
+                      {**file_zips, **(zips or {})})
     n = check_grid_size(grid, max_cases, note)
     # 16 bytes of id and 16 of rows a case (a dict of the ids seen and an object array of
     # str were ~195 B a case more: 195 MiB for 10^6 cases).

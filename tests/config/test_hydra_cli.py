@@ -56,7 +56,43 @@ def test_cfg_job_prints_the_resolved_config_and_runs_nothing(capsys, tmp_path, m
     cfg = _documents(out)[0]
     assert cfg["implant"]["cup_radius_mm"] == 20.0 and cfg["friction"]["name"] == "low"
     assert out.startswith("# store: results/default__")
+    # The printed config names the store the run writes, not the default it replaced.
+    assert cfg["study"]["store"] == out.splitlines()[0].removeprefix("# store: ")
     assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.parametrize(("argv", "expected"), [
+    # A single value for a key the study sweeps: that value only (was: silently ignored,
+    # the store named for 20 mm held 25 and 16 mm).
+    (["implant.cup_radius_mm=20"], {(20.0, "dry"), (20.0, "low")}),
+    # A sweep of it: the command line's values instead of the study's (was: "swept twice").
+    (["-m", "implant.cup_radius_mm=20,14"],
+     {(20.0, "dry"), (20.0, "low"), (14.0, "dry"), (14.0, "low")}),
+    (["friction=low"], {(25.0, "low"), (16.0, "low")}),
+])
+def test_the_command_line_wins_over_the_studys_sweep(capsys, tmp_path, monkeypatch, argv,
+                                                     expected):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _run(capsys, "run", "--study", "demo", "--cfg", "all", *argv)
+    assert code == 0, err
+    cases = _documents(out)
+    assert {(c["implant"]["cup_radius_mm"], c["friction"]["name"]) for c in cases} == expected
+    assert len(cases) == len(expected)
+
+
+def test_a_key_the_command_line_sets_leaves_the_studys_zip(capsys, tmp_path, monkeypatch):
+    # The study zips x and y (three positions); fixing x on the command line leaves y's
+    # three values, with x at the given value in each.
+    (tmp_path / "positions.yaml").write_text(
+        "description: zipped\noverrides: [solver.duration_s=0.01]\n"
+        "grid:\n  initial.x_mm: 0,0.01,0.02\n  initial.y_mm: 0,0.01,-0.01\n"
+        "zip:\n  position: [initial.x_mm, initial.y_mm]\n")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _run(capsys, "run", "--study", "positions.yaml", "--cfg", "all",
+                          "initial.x_mm=0.005")
+    assert code == 0, err
+    assert [(c["initial"]["x_mm"], c["initial"]["y_mm"]) for c in _documents(out)] == [
+        (0.005, 0.0), (0.005, 0.01), (0.005, -0.01)]
 
 
 def test_cfg_all_prints_every_case_of_the_grid(capsys, tmp_path, monkeypatch):

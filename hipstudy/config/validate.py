@@ -386,12 +386,22 @@ def _check_band(cfg: Section, gait_period_s: Period) -> None:
     ok = isinstance(band, list) and len(band) == 2 and all(
         isinstance(b, int | float) and not isinstance(b, bool) and math.isfinite(b)
         for b in band)
-    if not ok or not 0.0 < band[0] < band[1] <= MAX_BAND_HZ or band[0] >= rate / 2.0:
-        shown = "[" + ", ".join(f"{b:g}" if isinstance(b, int | float) else str(b)
-                                for b in band) + "]" if isinstance(band, list) else band
+    shown = "[" + ", ".join(f"{b:g}" if isinstance(b, int | float) else str(b)
+                            for b in band) + "]" if isinstance(band, list) else band
+    if not ok or not 0.0 < band[0] < band[1] <= MAX_BAND_HZ:
         raise _fail("analysis.band_hz", shown,
-                    f"[LOW, HIGH] in Hz with 0 < LOW < HIGH <= {MAX_BAND_HZ:g} and LOW below "
-                    f"the Nyquist frequency ({rate / 2.0:g}, solver.sample_rate_hz / 2)")
+                    f"[LOW, HIGH] in Hz with 0 < LOW < HIGH <= {MAX_BAND_HZ:g}")
+    nyquist = rate / 2.0
+    if band[1] > nyquist:
+        # The output is the integrator's state read at that rate, not low-pass filtered:
+        # motion above the Nyquist frequency folds onto lower frequencies, and the spectrum
+        # would report those (1 kHz output: a 2.15 kHz squeak read as 337 Hz).
+        raise ConfigError(
+            f"analysis.band_hz={shown} with solver.sample_rate_hz={rate:g}: the band must end "
+            f"at or below the Nyquist frequency, {nyquist:g} Hz (solver.sample_rate_hz / 2; "
+            f"the output is not low-pass filtered, so faster motion aliases onto lower "
+            f"frequencies); give solver.sample_rate_hz >= {2.0 * band[1]:g} or a band that "
+            f"ends by {nyquist:g} Hz.")
 
 
 def gait_period(gait: Section) -> float:
@@ -421,7 +431,12 @@ def _check_friction(cfg: Section, gait_period_s: Period) -> None:
     if fr.law not in FRICTION_LAWS:
         raise _fail("friction.law", fr.law, "one of " + ", ".join(FRICTION_LAWS))
     if fr.law == "stribeck" and fr.static < fr.dynamic:
-        raise _fail("friction.static", fr.static, f">= friction.dynamic ({fr.dynamic:g})")
+        # Both keys named: either may be the one given (friction.dynamic=1.5 was reported
+        # as a fault of friction.static, which the user never set).
+        raise ConfigError(f"friction.static={fr.static:g} with friction.dynamic="
+                          f"{fr.dynamic:g}: the static coefficient must be >= the dynamic one "
+                          "(the Stribeck curve falls from static to dynamic); raise "
+                          "friction.static or lower friction.dynamic.")
 
 
 def _check_solver(cfg: Section, gait_period_s: Period) -> None:

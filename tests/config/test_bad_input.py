@@ -35,7 +35,12 @@ def config_error(overrides):
      "implant.clearance_mm=20: must be > 0 and < implant.cup_radius_mm (14)."),
     (["friction.static=-0.1"], "friction.static=-0.1: must be in [0, 10]."),
     (["friction.dynamic=-0.1"], "friction.dynamic=-0.1: must be in [0, 10]."),
-    (["friction.static=0.05"], "friction.static=0.05: must be >= friction.dynamic (0.1)."),
+    (["friction.static=0.05"], "friction.static=0.05 with friction.dynamic=0.1: the static "
+     "coefficient must be >= the dynamic one (the Stribeck curve falls from static to "
+     "dynamic); raise friction.static or lower friction.dynamic."),
+    (["friction.dynamic=1.5"], "friction.static=0.15 with friction.dynamic=1.5: the static "
+     "coefficient must be >= the dynamic one (the Stribeck curve falls from static to "
+     "dynamic); raise friction.static or lower friction.dynamic."),
     (["contact.restitution=1.5"], "contact.restitution=1.5: must be in (0, 1]."),
     (["implant.cup_radius_mm=abc"], "implant.cup_radius_mm=abc: must be a number in (0, 1000]."),
 ])

@@ -22,8 +22,11 @@ from hipstudy.config.validate import (
 from hipstudy.errors import ConfigError
 from tests.study.conftest import run_cli
 
-BAND = ("must be [LOW, HIGH] in Hz with 0 < LOW < HIGH <= 5e+06 and LOW below the Nyquist "
-        "frequency (25000, solver.sample_rate_hz / 2).")
+BAND = "must be [LOW, HIGH] in Hz with 0 < LOW < HIGH <= 5e+06."
+ALIASED = ("the band must end at or below the Nyquist frequency, {nyquist} Hz "
+           "(solver.sample_rate_hz / 2; the output is not low-pass filtered, so faster motion "
+           "aliases onto lower frequencies); give solver.sample_rate_hz >= {rate} or a band "
+           "that ends by {nyquist} Hz.")
 
 
 NAME = ("must be a file name of letters, digits and ._=,+- (not empty, no '/' or '..'), e.g. "
@@ -45,7 +48,14 @@ def message(overrides):
     (["analysis.band_hz=[10000,300]"], f"analysis.band_hz=[10000, 300]: {BAND}"),
     (["analysis.band_hz=[0,1e9]"], f"analysis.band_hz=[0, 1e+09]: {BAND}"),
     (["analysis.band_hz=[300]"], f"analysis.band_hz=[300]: {BAND}"),
-    (["analysis.band_hz=[30000,40000]"], f"analysis.band_hz=[30000, 40000]: {BAND}"),
+    (["analysis.band_hz=[30000,40000]"],
+     "analysis.band_hz=[30000, 40000] with solver.sample_rate_hz=50000: "
+     + ALIASED.format(nyquist=25000, rate=80000)),
+    # The default squeak band at a 1 kHz output: was accepted (LOW below Nyquist) and the
+    # default case's 2.15 kHz squeak was reported at 337 Hz.
+    (["solver.sample_rate_hz=1000"],
+     "analysis.band_hz=[300, 10000] with solver.sample_rate_hz=1000: "
+     + ALIASED.format(nyquist=500, rate=20000)),
     (["material.youngs_modulus_gpa=1e300"],
      "material.youngs_modulus_gpa=1e+300: must be in (0, 10000]."),
     (["material.density_kg_m3=1e300"], "material.density_kg_m3=1e+300: must be in (0, 1e+06]."),

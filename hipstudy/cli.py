@@ -15,14 +15,16 @@ Exit codes: 0 success, 1 some case failed (or ``check`` found damaged cases), 2 
 error or a fault (one line on stderr, nothing written), 130 interrupted by Ctrl-C (SIGINT),
 143 by SIGTERM (``scancel``, a batch job's time limit) and 129 by SIGHUP (the terminal went
 away, unless started under ``nohup``): each way finished cases are kept and the run's record
-is closed as interrupted; rerun the same command to resume. No fault prints a traceback
-unless ``HIPSTUDY_TRACEBACK=1`` is set.
+is closed as interrupted; rerun the same command to resume. 141 when stdout's reader
+exited early (``| head``), quietly. No fault prints a traceback unless
+``HIPSTUDY_TRACEBACK=1`` is set.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import select
 import shlex
 import signal
 import sys
@@ -41,6 +43,8 @@ EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 128 + signal.SIGTERM
 EXIT_HUNG_UP = 128 + signal.SIGHUP
+EXIT_OUTPUT_CLOSED = 128 + signal.SIGPIPE
+RUN_STOPPED = "finished cases are kept; rerun the same command to resume."
 MAX_LISTED_FAILURES = 20
 """Failed cases ``run`` and ``status`` list one per line; the rest are counted, with the query
 that lists them."""
@@ -520,7 +524,32 @@ def cmd_completion(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``hipstudy`` console script; returns the exit code."""
+    """Entry point of the ``hipstudy`` console script; returns the exit code.
+
+    Output piped into a reader that stops early (``hipstudy run --help | head``) ends the
+    command quietly with 141 (128 + SIGPIPE), as any Unix tool's; a study so stopped says
+    on stderr that its finished cases are kept.
+    """
+    try:
+        return _main(argv)
+    except BrokenPipeError:
+        if not _reader_gone():
+            raise
+        _silence([1])  # Python's flush of stdout at exit would fail again
+        return EXIT_OUTPUT_CLOSED
+
+
+def _reader_gone() -> bool:
+    """True when stdout is a pipe whose reader has exited (``poll`` reports an error)."""
+    try:
+        poller = select.poll()
+        poller.register(1, select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args, rest = parser.parse_known_args(argv)
     if rest and (args.verb != "run" or any(r.startswith("-") for r in rest)):
@@ -545,6 +574,11 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{_interrupted_sentence(args)}", file=sys.stderr)
         return 128 + exc.signum if terminated else EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - every fault ends in one sentence
+        if isinstance(exc, BrokenPipeError) and _reader_gone():
+            if args.verb == "run":
+                print(f"hipstudy: the output's reader exited (a closed pipe); {RUN_STOPPED}",
+                      file=sys.stderr)
+            raise
         if os.environ.get("HIPSTUDY_TRACEBACK"):
             raise
         print(f"hipstudy: error: {_one_line(_fault_sentence(args, exc))}", file=sys.stderr)
@@ -620,7 +654,7 @@ def _interrupted_sentence(args: argparse.Namespace) -> str:
     """What an interruption of ``args.verb`` left behind, and what to do next."""
     verb = args.verb
     if verb == "run":
-        return "finished cases are kept; rerun the same command to resume."
+        return RUN_STOPPED
     if verb == "report":
         return (f"{args.out} may hold a partial report (its index.html is written last); "
                 "rerun the same command.")

@@ -1,9 +1,10 @@
 """Comparing studies: shared axes, cases matched on them, and the differences worth saying.
 
 Studies are matched on the grid axes they share; the first study is the baseline. A
-difference is called out when a matched case changes status or response class, or its
-dominant squeak frequency or maximum penetration moves by more than
-:data:`RELATIVE_CHANGE`.
+difference is called out when a matched case changes status or response class, when its
+dominant squeak frequency, squeak amplitude, maximum penetration, peak normal force (or,
+spatial, peak rim force) moves by more than :data:`RELATIVE_CHANGE`, or when its stick,
+contact (or rim-contact) fraction moves by more than :data:`FRACTION_CHANGE`.
 """
 
 from __future__ import annotations
@@ -19,13 +20,28 @@ from hipstudy.report.data import format_value
 RELATIVE_CHANGE = 0.05
 """Relative change of a result above which a matched case is called out (5 %)."""
 
+FRACTION_CHANGE = 0.05
+"""Change of a fraction of the simulated time (stick, contact, rim contact) above which a
+matched case is called out: 0.05, i.e. 5 % of the time (a relative rule would miss a
+fraction that starts at 0)."""
+
 MAX_LISTED = 30
 """Differences listed one by one; the rest are counted."""
 
 COMPARED = (
-    ("dominant_frequency_hz", "dominant squeak frequency", "Hz", "{:.0f}"),
-    ("max_penetration_um", "max penetration", "µm", "{:.3g}"),
+    # column, what, unit, format, how the change is judged and shown
+    ("dominant_frequency_hz", "dominant squeak frequency", "Hz", "{:.0f}", "relative"),
+    ("squeak_amplitude_m_s2", "squeak amplitude", "m/s² RMS", "{:.3g}", "level"),
+    ("max_penetration_um", "max penetration", "µm", "{:.3g}", "relative"),
+    ("peak_normal_force_n", "peak normal force", "N", "{:.4g}", "relative"),
+    ("peak_rim_force_n", "peak rim force", "N", "{:.4g}", "relative"),
+    ("stick_fraction", "stick fraction", "", "{:.3f}", "fraction"),
+    ("contact_fraction", "contact fraction", "", "{:.3f}", "fraction"),
+    ("rim_contact_fraction", "rim-contact fraction", "", "{:.3f}", "fraction"),
 )
+"""Results compared case by case. ``relative``: called out above :data:`RELATIVE_CHANGE`,
+shown in %; ``level``: the same rule, shown in dB (amplitudes span decades); ``fraction``:
+called out above :data:`FRACTION_CHANGE`, shown as the difference."""
 
 
 def shared_axes(names: Sequence[str], axes: Sequence[Sequence[str]]) -> list[str]:
@@ -50,6 +66,21 @@ def shared_axes(names: Sequence[str], axes: Sequence[Sequence[str]]) -> list[str
     return common
 
 
+def matched_on(axes: Sequence[str]) -> str:
+    """How the compared studies' cases were matched, for the report's prose."""
+    if not axes:
+        return "each a single case, compared one to one"
+    return f"matched on the shared swept parameter{'s' if len(axes) > 1 else ''} " + \
+        ", ".join(axes)
+
+
+def matched_count(n: int, axes: Sequence[str]) -> str:
+    """``n`` matched cases and what matched them, e.g. ``4 cases matched on cup_radius_mm``."""
+    cases = f"{n} case{'' if n == 1 else 's'}"
+    return f"{cases} matched one to one" if not axes else \
+        f"{cases} matched on {', '.join(axes)}"
+
+
 def matched_cases(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
                   names: tuple[str, str]) -> pd.DataFrame:
     """Cases of two studies joined on the shared ``axes`` (columns suffixed by study name).
@@ -65,6 +96,27 @@ def matched_cases(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
 
 def _relative(a: float, b: float) -> float:
     return abs(b - a) / abs(a) if np.isfinite(a) and np.isfinite(b) and a != 0 else np.nan
+
+
+def _change(what: str, unit: str, fmt: str, rule: str, va: float, vb: float) -> str | None:
+    """The note on one result of a matched case, or ``None`` when it did not change enough
+    (see :data:`COMPARED`)."""
+    def text(value: float) -> str:
+        return fmt.format(value) + (f" {unit}" if unit else "") if np.isfinite(value) else "none"
+
+    shown = f"{what} {text(va)} → {text(vb)}"
+    if np.isfinite(va) != np.isfinite(vb):
+        return shown
+    if rule == "fraction":
+        return f"{shown} ({vb - va:+.3f})" if abs(vb - va) > FRACTION_CHANGE else None
+    if va == 0.0 and vb != 0.0:
+        return shown  # from nothing: no relative change to give
+    change = _relative(va, vb)
+    if not (np.isfinite(change) and change > RELATIVE_CHANGE):
+        return None
+    if rule == "level" and va > 0 and vb > 0:
+        return f"{shown} ({20.0 * np.log10(vb / va):+.1f} dB)"
+    return f"{shown} ({(vb - va) / va:+.0%})"
 
 
 def differences(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
@@ -112,25 +164,26 @@ def differences(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
     extra_axes = [c for c in extra_axes if c in own_axes]
     case_notes = []
     for _, row in merged.iterrows():
-        label = ", ".join(f"{a}={format_value(row[a])}" for a in [*axes, *extra_axes])
+        label = ", ".join(f"{a}={format_value(row[a])}" for a in [*axes, *extra_axes]) or \
+            "the case"  # single cases, compared one to one
         if row["status" + sa] != row["status" + sb]:
             case_notes.append(f"{label}: status {row['status' + sa]} → {row['status' + sb]}.")
             continue
         notes = []
         if row["response_class" + sa] != row["response_class" + sb]:
             notes.append(f"class {row['response_class' + sa]} → {row['response_class' + sb]}")
-        for column, what, unit, fmt in COMPARED:
-            va, vb = float(row[column + sa]), float(row[column + sb])
-            change = _relative(va, vb)
-            if np.isfinite(change) and change > RELATIVE_CHANGE:
-                notes.append(f"{what} {fmt.format(va)} → {fmt.format(vb)} {unit} "
-                             f"({(vb - va) / va:+.0%})")
-            elif np.isfinite(va) != np.isfinite(vb):
-                notes.append(f"{what} {fmt.format(va)} → {fmt.format(vb)} {unit}")
+        for column, what, unit, fmt, rule in COMPARED:
+            if column + sa not in row.index or column + sb not in row.index:
+                continue  # a spatial result in a planar comparison
+            if note := _change(what, unit, fmt, rule, float(row[column + sa]),
+                               float(row[column + sb])):
+                notes.append(note)
         if notes:
-            case_notes.append(f"{label}: " + "; ".join(notes) + ".")
+            case_notes.append(f"{label[0].upper()}{label[1:]}: " + "; ".join(notes) + ".")
     summary = (f"{len(case_notes)} of {len(merged)} matched cases differ between {a_name} and "
-               f"{b_name} (status, class, or a change above {RELATIVE_CHANGE:.0%}).")
+               f"{b_name} (status, class, a result changed by more than "
+               f"{RELATIVE_CHANGE:.0%} or a fraction of the time by more than "
+               f"{FRACTION_CHANGE:g}).")
     listed = case_notes[:MAX_LISTED]
     if len(case_notes) > MAX_LISTED:
         listed.append(f"… and {len(case_notes) - MAX_LISTED} more (see summary.csv).")

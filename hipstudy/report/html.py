@@ -8,6 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from hipstudy.files import written_whole
+from hipstudy.report.compare import matched_count, matched_on
 from hipstudy.report.content import (
     ReportContent,
     StudySection,
@@ -180,8 +181,7 @@ def write_html(content: ReportContent, path: Path) -> Path:
     if several:
         baseline = escape(content.studies[0].name)
         out.append(f"<p>Compared studies: {escape(names)} (baseline {baseline}), "
-                   f"matched on the shared swept parameters "
-                   f"{escape(', '.join(content.shared_axes))}.</p>")
+                   f"{escape(matched_on(content.shared_axes))}.</p>")
     out += [_study_summary(s, several) for s in content.studies]
 
     out.append('<h2 id="results">Results</h2>')
@@ -210,8 +210,8 @@ def write_html(content: ReportContent, path: Path) -> Path:
             out.append(f"<h3>{escape(name)} against {escape(base)}</h3><ul class=\"diff\">"
                        + "".join(f"<li>{escape(s)}</li>" for s in sentences) + "</ul>")
             matched = content.matched_tables[name]
-            out.append(f"<p>{len(matched)} cases matched on "
-                       f"{escape(', '.join(content.shared_axes))}, side by side:</p>")
+            out.append(f"<p>{escape(matched_count(len(matched), content.shared_axes))}, "
+                       "side by side:</p>")
             header, rows = matched_rows(matched, content.shared_axes, (base, name))
             numeric = {k for k, h in enumerate(header) if h.endswith(NUMERIC_HEADERS)}
             out.append(f'<div class="scroll">{_table(header, rows, numeric, "matched")}</div>')

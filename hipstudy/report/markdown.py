@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from hipstudy.files import written_whole
+from hipstudy.report.compare import matched_count
 from hipstudy.report.content import (
     ReportContent,
     display_rows,
@@ -64,6 +65,7 @@ def write_markdown(content: ReportContent, path: Path) -> Path:
             lines += [f"### {name} against {content.studies[0].name}", ""]
             lines += [f"- {_safe(s)}" for s in sentences] + [""]
             matched = content.matched_tables[name]
+            lines += [f"{matched_count(len(matched), content.shared_axes)}, side by side:", ""]
             lines += _table(*matched_rows(matched, content.shared_axes,
                                           (content.studies[0].name, name)))
             if note := table_note(matched, matched=True):

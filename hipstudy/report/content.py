@@ -32,8 +32,10 @@ MODEL_SUMMARY = (
 SPATIAL_MODEL_SUMMARY = (
     "Spatial model of the same hip (SPEC §10): the head centre moves in 3-D inside a "
     "spherical cap oriented by its radiographic inclination and anteversion (Murray 1993), "
-    "whose rim is rounded by a fillet (Hertz point contact on the rim, the conforming "
-    "Lankarani–Nikravesh contact in the cap, blended over a band of polar angles), under "
+    "whose rim is rounded by a fillet (Hertz contact on the rim, elliptical with both "
+    "principal curvatures of head and fillet or a point contact: implant.rim_contact, "
+    "among the parameters below; the conforming Lankarani–Nikravesh contact in the cap, "
+    "blended over a band of polar angles), under "
     "the ISO 14242-1 load and its three rotations, with optional ISO 14242-4 "
     "microseparation in the swing phase; integrated by the same RKF45 solver.",
     "The squeak, stick/slip and classification analyses are the planar model's, on the "
@@ -49,6 +51,14 @@ def model_summary(content: ReportContent) -> tuple[str, ...]:
     if all(spatial):
         return SPATIAL_MODEL_SUMMARY
     return MODEL_SUMMARY + SPATIAL_MODEL_SUMMARY if any(spatial) else MODEL_SUMMARY
+
+def squeak_components(content: ReportContent) -> str:
+    """The acceleration components whose spectra give the squeak peaks, e.g. ``ẍ and ÿ``."""
+    spatial = ["rim_contact_fraction" in s.table.columns for s in content.studies]
+    if all(spatial):
+        return "ẍ, ÿ and z̈"
+    return "ẍ and ÿ; ẍ, ÿ and z̈ in the spatial studies" if any(spatial) else "ẍ and ÿ"
+
 
 DISPLAY_COLUMNS = {
     # column: (header, format of a number); results from the output table

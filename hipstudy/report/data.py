@@ -389,4 +389,9 @@ def _fixed(same: dict[str, object], axes: Sequence[str]) -> dict[str, str]:
             fixed[key] = "null"
         else:
             fixed[key] = format_value(value) if not isinstance(value, list) else str(value)
+    if same.get("initial.relative") is True:
+        # initial.x_mm/y_mm/z_mm then hold fractions of the clearance, not millimetres.
+        for key in ("initial.x_mm", "initial.y_mm", "initial.z_mm"):
+            if key in fixed:
+                fixed[key] += " (× the clearance: initial.relative)"
     return fixed

@@ -15,6 +15,7 @@ from hipstudy.report.content import (
     display_rows,
     matched_rows,
     model_summary,
+    squeak_components,
     table_note,
 )
 
@@ -186,7 +187,8 @@ def write_html(content: ReportContent, path: Path) -> Path:
 
     out.append('<h2 id="results">Results</h2>')
     out.append('<p class="note">One row per case. Squeak peaks are those of the head '
-               "acceleration (ẍ and ÿ merged); the class evidence is the classifier's reason, "
+               f"acceleration ({squeak_components(content)} merged); the class evidence is "
+               "the classifier's reason, "
                "λ₁ the tangent-linear Lyapunov exponent and K the 0-1 test statistic (– where the "
                "rule that decided does not read it: a repeating or converging section, or "
                "the first gait cycle).</p>")

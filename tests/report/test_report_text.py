@@ -1,0 +1,42 @@
+"""Report prose that depends on the studies: what a spatial study's squeak peaks merge,
+its rim law, and fixed positions that are fractions of the clearance (found stale or
+misleading by a fresh-user audit)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pandas as pd
+
+from hipstudy.report.content import SPATIAL_MODEL_SUMMARY, squeak_components
+from hipstudy.report.data import _fixed
+
+
+def _content(*spatial: bool) -> SimpleNamespace:
+    columns = [["status", "rim_contact_fraction"] if s else ["status"] for s in spatial]
+    return SimpleNamespace(studies=[SimpleNamespace(table=pd.DataFrame(columns=c))
+                                    for c in columns])
+
+
+def test_squeak_peaks_name_the_components_the_analysis_merges():
+    # hipstudy.analysis.case merges ax, ay (planar) and ax, ay, az (spatial).
+    assert squeak_components(_content(False)) == "ẍ and ÿ"
+    assert squeak_components(_content(True)) == "ẍ, ÿ and z̈"
+    assert squeak_components(_content(False, True)) == (
+        "ẍ and ÿ; ẍ, ÿ and z̈ in the spatial studies")
+
+
+def test_the_spatial_summary_does_not_claim_one_rim_law():
+    # The default rim law is elliptic (conf/model/spatial.yaml); the summary said "point".
+    text = " ".join(SPATIAL_MODEL_SUMMARY)
+    assert "Hertz point contact on the rim" not in text
+    assert "implant.rim_contact" in text
+
+
+def test_relative_initial_positions_say_they_are_fractions_of_the_clearance():
+    fixed = _fixed({"initial.relative": True, "initial.x_mm": 0.0, "initial.y_mm": 0.998,
+                    "implant.clearance_mm": 0.05}, [])
+    assert fixed["initial.y_mm"] == "0.998 (× the clearance: initial.relative)"
+    assert fixed["implant.clearance_mm"] == "0.05"
+    assert _fixed({"initial.relative": False, "initial.y_mm": 0.049}, [])["initial.y_mm"] == \
+        "0.049"

@@ -443,21 +443,28 @@ def bifurcation_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     top, bottom = fig.subplots(2, 1, sharex=True)
     markers = ("o", "s", "^", "D")
     seen: set[str] = set()
+    values = np.concatenate([s.table[axis].to_numpy(float) for s in studies])
+    log_x = values.min() > 0 and values.max() > LOG_AXIS_SPAN * values.min()
     for k, study in enumerate(studies):
         marker = markers[k % len(markers)]
-        for _, case in study.table.iterrows():
-            label = case["response_class"]
-            colour = CLASS_COLOURS.get(label, CLASS_COLOURS[UNRESOLVED])
-            points = case.get(SECTION_COLUMN)
-            if isinstance(points, list | np.ndarray) and len(points):
-                top.plot(np.full(len(points), case[axis]), points, marker, color=colour, ms=3,
-                         alpha=0.7, mec="none")
-            lam, ci = case.get("lyapunov_exponent_per_s"), case.get("lyapunov_ci_per_s")
-            if lam is not None and np.isfinite(lam):
-                bottom.errorbar(case[axis], lam, yerr=ci if np.isfinite(ci) else None,
-                                fmt=marker, color=colour, ms=4, capsize=2,
-                                label=label if label not in seen else None)
-                seen.add(label)
+        # Cases that differ in another swept parameter stand side by side at each value:
+        # stacked in one column, a period-1 orbit per case read as an irregular spread.
+        groups = _groups(study.table, [a for a in study.axes if a != axis])
+        for g, (_, rows) in enumerate(groups):
+            for _, case in rows.iterrows():
+                label = case["response_class"]
+                colour = CLASS_COLOURS.get(label, CLASS_COLOURS[UNRESOLVED])
+                x = _dodged(float(case[axis]), g, len(groups), values, log_x)
+                points = case.get(SECTION_COLUMN)
+                if isinstance(points, list | np.ndarray) and len(points):
+                    top.plot(np.full(len(points), x), points, marker, color=colour, ms=3,
+                             alpha=0.7, mec="none")
+                lam, ci = case.get("lyapunov_exponent_per_s"), case.get("lyapunov_ci_per_s")
+                if lam is not None and np.isfinite(lam):
+                    bottom.errorbar(x, lam, yerr=ci if np.isfinite(ci) else None,
+                                    fmt=marker, color=colour, ms=4, capsize=2,
+                                    label=label if label not in seen else None)
+                    seen.add(label)
     bottom.axhline(0.0, color="0.4", ls="--", lw=0.8)
     linthresh = _lyapunov_linthresh(studies)
     if linthresh is not None:
@@ -467,12 +474,30 @@ def bifurcation_figure(studies: Sequence[StudyTable], axis: str) -> Figure:
     bottom.set_ylabel("λ₁ [1/s] (95 % interval)" if linthresh is None else
                       f"λ₁ [1/s] (95 % interval; log beyond ±{linthresh:g})")
     bottom.set_xlabel(axis_label(axis))
-    values = np.concatenate([s.table[axis].to_numpy(float) for s in studies])
-    if values.min() > 0 and values.max() > LOG_AXIS_SPAN * values.min():
+    if log_x:
         log_scale(bottom.xaxis)
     if seen:
         bottom.legend(title="response class")
     return fig
+
+
+DODGE_SPAN = 0.5
+"""Fraction of the smallest step between an axis' values that the side-by-side columns of
+one value span (the rest keeps neighbouring values apart)."""
+
+
+def _dodged(x: float, g: int, n: int, values: np.ndarray, log_x: bool) -> float:
+    """Position of group ``g`` of ``n`` at axis value ``x``: the groups side by side within
+    :data:`DODGE_SPAN` of the smallest step between ``values`` (a ratio on a log axis)."""
+    if n == 1:
+        return x
+    unique = np.unique(values[np.isfinite(values)])
+    where = (g - (n - 1) / 2.0) / n
+    if log_x:
+        ratio = float(np.min(unique[1:] / unique[:-1])) if unique.size > 1 else 1.1
+        return x * ratio ** (DODGE_SPAN * where)
+    step = float(np.min(np.diff(unique))) if unique.size > 1 else 0.1 * (abs(x) or 1.0)
+    return x + DODGE_SPAN * step * where
 
 
 LYAPUNOV_SYMLOG_SPAN = 100.0
@@ -530,6 +555,8 @@ def comparison_caption(comparison: Comparison, n_studies: int) -> str:
                 f"gait-cycle start (stroboscopic section) and the largest Lyapunov exponent "
                 f"λ₁ with its 95 % interval against {comparison.axes[0]}, coloured by "
                 f"response class; one point per section of a period-1 orbit, a spread for "
-                f"irregular motion.{side}")
+                f"irregular motion. Where other parameters are swept too, each of their "
+                f"combinations has its own column at each value, side by side in the results "
+                f"table's order.{side}")
     over = " × ".join(comparison.axes)
     return f"Response class of every case over {over} (white: no case stored)."

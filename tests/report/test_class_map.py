@@ -141,3 +141,20 @@ def test_the_squeak_spectrum_panel_labels_its_decades_in_plain_text():
     shown = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert len(shown) >= 3 and all(t.startswith("10") for t in shown)
     assert not any(c in t for t in shown for c in "$\\{}")
+
+
+def test_a_second_swept_axis_stands_side_by_side_in_the_bifurcation_diagram():
+    # 2 clearances x 3 cup radii, each case a period-1 orbit (one section point): stacked
+    # at each clearance the three radii read as an irregular spread (seen in a report).
+    rows = [{"clearance_mm": c, "cup_radius_mm": r, "response_class": "periodic",
+             "lyapunov_exponent_per_s": -20.0, "lyapunov_ci_per_s": 1.0,
+             "section_x_um": [r / 10.0]}
+            for c in (0.02, 0.1) for r in (14.0, 20.0, 26.0)]
+    study = StudyTable("grid", pd.DataFrame(rows), ("clearance_mm", "cup_radius_mm"),
+                       ("clearance_mm", "cup_radius_mm"))
+    top = bifurcation_figure([study], "clearance_mm").axes[0]
+    xs = sorted(float(line.get_xdata()[0]) for line in top.get_lines())
+    # Three columns at each clearance, 0.5 x the 0.08 mm step wide in all: offsets
+    # -1/3, 0, +1/3 of 0.04 mm; neighbouring values stay apart.
+    assert xs == pytest.approx([0.02 - 0.04 / 3, 0.02, 0.02 + 0.04 / 3,
+                                0.1 - 0.04 / 3, 0.1, 0.1 + 0.04 / 3], rel=1e-12)

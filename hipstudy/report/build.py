@@ -240,17 +240,21 @@ def _write_audio(panels: list[CasePanel], audios: list[tuple[np.ndarray, int] | 
                  out_dir: Path) -> None:
     """Write every panel's WAV on one shared scale, so loudness compares by ear.
 
-    The loudest case plays at 0.9 of full scale; each panel states its level against it
-    [dB] (16-bit audio spans about 96 dB, so a case 90 dB quieter is all but silent).
+    The loudest case plays at 0.9 of full scale; each panel states its RMS and peak levels
+    against the report's largest [dB] (16-bit audio spans about 96 dB, so a case 90 dB
+    quieter is all but silent; one impact's click can set a peak, the RMS is closer to the
+    loudness heard).
     """
     peaks = [float(np.max(np.abs(a[0]))) if a is not None else 0.0 for a in audios]
-    loudest = max(peaks, default=0.0)
-    for panel, audio, peak in zip(panels, audios, peaks, strict=True):
+    rms = [float(np.sqrt(np.mean(np.square(a[0])))) if a is not None else 0.0 for a in audios]
+    loudest, largest_rms = max(peaks, default=0.0), max(rms, default=0.0)
+    for panel, audio, peak, level in zip(panels, audios, peaks, rms, strict=True):
         if audio is None:
             continue
         write_audio(audio[0], audio[1], out_dir / panel.audio,
                     full_scale=loudest if loudest > 0.0 else None)
         panel.audio_level_db = relative_level_db(peak, loudest)
+        panel.audio_rms_db = relative_level_db(level, largest_rms)
 
 
 def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],

@@ -266,21 +266,33 @@ class CasePanel:
     width_px: int = 0
     """Display width of the figure [CSS px]."""
     audio_level_db: float | None = None
-    """Level of the audio against the loudest case of the report [dB]: every WAV of a
+    """Peak level of the audio against the loudest case of the report [dB]: every WAV of a
     report shares one scale, so their loudness compares by ear."""
+    audio_rms_db: float | None = None
+    """RMS level of the audio against the report's largest RMS [dB]: closer to how loud it
+    sounds than the peak, which one impact's click can set."""
     extra_figures: list[FigureEntry] = field(default_factory=list)
     """Further figures of the case (a spatial case's contact map on the cup)."""
 
     def audio_level_text(self) -> str:
         """The audio level in words, e.g. 'loudest case' or '-94 dB against the loudest'."""
-        level = self.audio_level_db
+        level, rms = self.audio_level_db, self.audio_rms_db
         if level is None:
             return ""
-        if level == 0.0:
-            return "the loudest case of this report (all audio shares one scale)"
         if not level > -1e300:
             return "silent"
-        return f"{level:.0f} dB against the loudest case (all audio shares one scale)"
+        if rms is None:
+            return f"peak {_db(level)} against the loudest case (all audio shares one scale)"
+        if level == 0.0 and rms == 0.0:
+            return ("the loudest case of this report, by peak and by RMS (all audio shares "
+                    "one scale)")
+        return (f"RMS {_db(rms)}, peak {_db(level)} against the loudest case's (all audio "
+                "shares one scale)")
+
+
+def _db(level: float) -> str:
+    """A level in whole dB, never "-0 dB"."""
+    return f"{round(level):d} dB" if round(level) else "0 dB"
 
 
 @dataclass

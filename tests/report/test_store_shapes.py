@@ -6,6 +6,7 @@ a store with a case missing (an interrupted run). Each store is made by the real
 
 from __future__ import annotations
 
+import html
 import shutil
 from pathlib import Path
 
@@ -97,7 +98,7 @@ def test_report_audio_shares_one_scale(grid_store: Path, tmp_path: Path) -> None
 
     index = build_report([grid_store], tmp_path / "report")
     ds = hipstudy.open_study(grid_store)
-    pcm_peak, signal_peak = {}, {}
+    pcm_peak, signal_peak, signal_rms = {}, {}, {}
     for radius in (25, 16):
         for friction in ("dry", "low"):
             slug = f"cup_radius_mm_{radius}_friction_{friction}"
@@ -106,13 +107,24 @@ def test_report_audio_shares_one_scale(grid_store: Path, tmp_path: Path) -> None
             ay = np.asarray(ds.sel(cup_radius_mm=radius, friction=friction)["ay"], dtype=float)
             audio = squeak_audio(ay, 50_000.0, (300.0, 10_000.0), REPORT_AUDIO_RATE_HZ)
             signal_peak[slug] = float(np.max(np.abs(audio)))
+            signal_rms[slug] = float(np.sqrt(np.mean(audio ** 2)))
     loudest = max(signal_peak, key=signal_peak.get)
     assert pcm_peak[loudest] == pytest.approx(0.9 * 32767, abs=1.0)
     for slug, peak in signal_peak.items():
         # 16-bit rounding: +-0.5 of a step, plus 1e-6 relative for float arithmetic.
         expected = 0.9 * 32767 * peak / signal_peak[loudest]
         assert pcm_peak[slug] == pytest.approx(expected, abs=0.5 + 1e-6 * expected)
-    assert index.read_text(encoding="utf-8").count("against the loudest case") == 3
+    # Each panel gives its RMS and peak level against the report's largest (the RMS is
+    # closer to the loudness heard: one impact's click can set the peak).
+    text = html.unescape(index.read_text(encoding="utf-8"))
+    for slug in signal_peak:
+        rms_db = round(20 * np.log10(signal_rms[slug] / max(signal_rms.values())))
+        peak_db = round(20 * np.log10(signal_peak[slug] / signal_peak[loudest]))
+        if rms_db == peak_db == 0 and signal_peak[slug] == signal_peak[loudest]:
+            continue
+        assert f"RMS {rms_db or 0} dB, peak {peak_db or 0} dB against the loudest case's" in text
+    assert text.count("against the loudest case's") + text.count(
+        "the loudest case of this report, by peak and by RMS") == 4
 
 
 def test_bifurcation_diagram_of_a_swept_axis(tmp_path: Path) -> None:

@@ -453,12 +453,14 @@ def _execute(client: Client, plan: StudyPlan, tasks: Sequence[CaseTask],
                         if "record" in result:
                             writer.add(result.pop("record"))
                         _tally(plan, summary, result)
-                        bar.update(1)
-                    flush_if_due()
-                    top_up()
+                    # The counts first, then the bar's advance, which redraws it: the other
+                    # way round the bar showed 4/4 beside the previous "ok=3, remaining=1".
                     bar.set_postfix(ok=summary.ok, failed=summary.failed,
                                     remaining=len(tasks) - summary.ok - summary.failed,
                                     refresh=False)
+                    bar.update(len(results))
+                    flush_if_due()
+                    top_up()
             except NoWorkersLeftError:
                 gave_up = _give_up(plan, summary, batches, patience, writer, queue)
     finally:

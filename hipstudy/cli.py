@@ -141,12 +141,24 @@ def _with_store(config_yaml: str, store: str) -> str:
     return "".join(lines)
 
 
+def _refuse_verbs_as_overrides(overrides: Sequence[str]) -> None:
+    """``hipstudy run status STORE``: a verb typed after ``run`` is not an override."""
+    from hipstudy.completion import verbs
+
+    names = verbs(build_parser())
+    for override in overrides:
+        if override in names:
+            raise ConfigError(f"hipstudy run {override}: {override} is a verb of its own, not "
+                              f"an override (key=value); did you mean hipstudy {override} ...?")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """``hipstudy run``: plan the study, run what is missing, print a summary."""
     from hipstudy.study import load_study, plan_study, run_study
     from hipstudy.study.definition import default_study
     from hipstudy.study.query import open_study
 
+    _refuse_verbs_as_overrides(args.overrides)
     _use_config_dirs(args.config_dir)
     definition = load_study(args.study) if args.study else default_study()
     plan = plan_study(definition, args.overrides, multirun=args.multirun,
@@ -246,6 +258,7 @@ def cmd_query(args: argparse.Namespace) -> int:
         select_cases,
         table_variables,
         to_json,
+        unknown_column_hint,
     )
 
     ds = open_study(args.store)
@@ -255,8 +268,9 @@ def cmd_query(args: argparse.Namespace) -> int:
     frame = select_cases(ds, args.where, wanted)
     unknown = [v for v in wanted if v not in frame.columns]
     if unknown:
+        hint = unknown_column_hint(unknown[0], list(frame.columns), quote_hint=False)
         raise StoreError(f"--vars {unknown[0]}: not a per-case variable or config column of "
-                         f"this store; choose from {', '.join(frame.columns)}.")
+                         f"this store{hint}; choose from {', '.join(frame.columns)}.")
     dims = [c for c in frame.columns if c in grid_dims(ds) or
             (c in ds.coords and c not in known)]
     frame = frame[dims + [v for v in wanted if v not in dims]]

@@ -38,7 +38,8 @@ def _options(parser: argparse.ArgumentParser) -> list[str]:
                   if a.help != argparse.SUPPRESS and o.startswith("--"))
 
 
-def _verbs(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+def verbs(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """The parser's verbs (``run``, ``status``, ...) and their parsers."""
     for action in parser._actions:  # noqa: SLF001
         if isinstance(action, argparse._SubParsersAction):  # noqa: SLF001
             return dict(action.choices)
@@ -78,16 +79,16 @@ def candidates(line: str, parser: argparse.ArgumentParser) -> list[str]:
     words = line.split()
     word = "" if not words or line[-1:].isspace() else words.pop()
     previous = words[1:]
-    verbs = _verbs(parser)
-    verb = next((w for w in previous if w in verbs), None)
+    by_verb = verbs(parser)
+    verb = next((w for w in previous if w in by_verb), None)
     if verb is None:
-        found = [*verbs, "--help"]
+        found = [*by_verb, "--help"]
     elif previous[-1:] == ["--cfg"]:
         found = ["job", "all"]
     elif previous[-1:] in (["--config-dir"], ["--out"], ["--compare"]):
         found = []
     elif word.startswith("-"):
-        found = ["--help", *_options(verbs[verb])]
+        found = ["--help", *_options(by_verb[verb])]
     elif verb == "completion":
         found = ["bash", "zsh"]
     elif verb == "run":

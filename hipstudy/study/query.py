@@ -13,6 +13,7 @@ Python equivalent of ``hipstudy query``::
 from __future__ import annotations
 
 import ast
+import difflib
 import json
 import re
 from collections import Counter
@@ -449,7 +450,17 @@ def check_filter(where: str, columns: list[str], option: str) -> None:
                              f"{node.value!r} is not a number or a string.")
         if isinstance(node, ast.Name) and node.id not in columns:
             raise StoreError(f"{option} {where!r} is not a valid selection: no column "
-                             f"{node.id!r}; columns are {', '.join(columns)}.")
+                             f"{node.id!r}{unknown_column_hint(node.id, columns)}; columns "
+                             f"are {', '.join(columns)}.")
+
+
+def unknown_column_hint(name: str, columns: Sequence[str], quote_hint: bool = True) -> str:
+    """`` (did you mean X?)`` for a misspelt column, else (``quote_hint``) a reminder that a
+    text value is quoted (``friction == dry`` reads ``dry`` as a column), or ''."""
+    close = difflib.get_close_matches(name, [str(c) for c in columns], n=2, cutoff=0.75)
+    if close:
+        return f" (did you mean {' or '.join(close)}?)"
+    return f" (a text value is quoted: == '{name}')" if quote_hint else ""
 
 
 def _holds_lists(column: pd.Series) -> bool:

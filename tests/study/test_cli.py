@@ -88,6 +88,9 @@ def _bad(tmp_path, args, studies=None):
     (["run", "implant.cup_radius_mm=25,16"], "needs -m"),
     (["run", "implant.clearance_mm=30"], "implant.clearance_mm=30"),
     (["run", "--zip", "position=initial.x_mm", "-m", "initial.x_mm=0,0.01"], "zip position"),
+    # A verb typed after run (was Hydra's "missing EQUAL at '<EOF>'").
+    (["run", "status"], "hipstudy run status: status is a verb of its own, not an override "
+                        "(key=value); did you mean hipstudy status ...?"),
 ])
 def test_bad_run_input(tmp_path, studies_dir, args, match):
     assert match in _bad(tmp_path, [*args, "study.store=s.zarr"], studies_dir)
@@ -107,3 +110,10 @@ def test_conflicting_grid_is_refused(grid_store, tmp_path, studies_dir):
                               *TINY, f"study.store={grid_store}"])
     assert "belongs to another grid" in message and "cup_radius_mm=[25.0, 16.0]" in message
     assert {p: p.stat().st_mtime_ns for p in grid_store.rglob("*")} == before
+
+
+def test_a_misspelt_query_variable_gets_the_closest_name(grid_store, tmp_path):
+    message = _bad(tmp_path, ["query", str(grid_store), "--vars", "max_penetraton"])
+    assert message.startswith("hipstudy: error: --vars max_penetraton: not a per-case "
+                              "variable or config column of this store (did you mean "
+                              "max_penetration?); choose from ")

@@ -56,3 +56,15 @@ def test_a_huge_filter_is_refused_as_a_filter(where: str) -> None:
     assert str(info.value) == (f"--where {where[:40]!r}...: is {len(where)} characters long; "
                                "a filter has at most 2000 (select with fewer terms, e.g. "
                                "cup_radius_mm in [16, 20, 25]).")
+
+
+@pytest.mark.parametrize(("where", "said"), [
+    # A misspelt column gets the closest names (difflib, cutoff 0.75); an unquoted text
+    # value, the reminder to quote it (found by a fresh-user audit).
+    ("fricton == 'dry'", "no column 'fricton' (did you mean friction?); columns are "),
+    ("friction == dry", "no column 'dry' (a text value is quoted: == 'dry'); columns are "),
+])
+def test_an_unknown_name_in_a_filter_gets_a_hint(where: str, said: str) -> None:
+    with pytest.raises(StoreError) as info:
+        matching(FRAME, where, "--where")
+    assert said in str(info.value)

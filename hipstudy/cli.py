@@ -83,7 +83,7 @@ def _format_single(ds: object) -> list[str]:
     if status != "ok":
         # A failed case's results are not results: show why, not NaN fields.
         return lines + [f"error: {ds.error.values.item() or 'no error recorded'}"]
-    rows = [(VARIABLES[name].label, display(name, value(name), CLI_FORMAT))
+    rows = [(VARIABLES[name].label, _summary_value(name, value(name)))
             for name in SUMMARY_RESULTS if has(name)]
     if has("peak_frequency"):
         freqs = np.asarray(ds.peak_frequency.values, dtype=float)
@@ -93,8 +93,9 @@ def _format_single(ds: object) -> list[str]:
                  for f, a in zip(freqs, amps, strict=True) if np.isfinite(f)]
         rows.append(("squeak peaks", ", ".join(shown) or "none"))
     if has("stick_fraction") and has("slip_fraction"):
-        rows.append(("stick / slip", f"{value('stick_fraction'):.3f} / "
-                                     f"{value('slip_fraction'):.3f} of the contact time"))
+        stick, slip = value("stick_fraction"), value("slip_fraction")
+        rows.append(("stick / slip", f"{stick:.3f} / {slip:.3f} of the contact time"
+                     if np.isfinite(stick) and np.isfinite(slip) else "no contact time"))
     if has("response_class"):
         # One line a user can act on: the class and its evidence in units (the reason
         # starts with the class when it is one, e.g. "periodic, period 1 gait cycle, ...").
@@ -111,6 +112,17 @@ def _format_single(ds: object) -> list[str]:
                                   f"{value('case_wall_time'):.3g} s for the whole case"))
     width = max((len(r[0]) for r in rows), default=0)
     return lines + [f"{name:<{width}}  {text}" for name, text in rows]
+
+
+def _summary_value(name: str, number: float) -> str:
+    """One result of the one-case summary in its display unit, or what its absence means."""
+    if name == "max_penetration" and number < 0.0:
+        # The largest penetration of a case that never touched is its smallest gap.
+        gap = display(name, -number, CLI_FORMAT)
+        return f"none: no contact (closest gap {gap})"
+    if name == "dominant_frequency" and not np.isfinite(number):
+        return "none: no squeak peak in analysis.band_hz"
+    return display(name, number, CLI_FORMAT)
 
 
 def _print_configs(plan: object, which: str) -> None:

@@ -117,3 +117,15 @@ def test_a_misspelt_query_variable_gets_the_closest_name(grid_store, tmp_path):
     assert message.startswith("hipstudy: error: --vars max_penetraton: not a per-case "
                               "variable or config column of this store (did you mean "
                               "max_penetration?); choose from ")
+
+
+def test_the_summary_says_no_contact_instead_of_a_negative_penetration():
+    # A case that never touched printed "max penetration -0.1 µm", "nan Hz" and "nan / nan"
+    # (a 1e-9 s run; found by a fresh-user audit). Its largest penetration is its smallest
+    # gap, said as such.
+    from hipstudy.cli import _summary_value
+
+    assert _summary_value("max_penetration", -1.0e-7) == "none: no contact (closest gap 0.1 µm)"
+    assert _summary_value("max_penetration", 2.14e-6) == "2.14 µm"
+    assert _summary_value("dominant_frequency", float("nan")) == (
+        "none: no squeak peak in analysis.band_hz")

@@ -307,6 +307,12 @@ def cmd_wav(args: argparse.Namespace) -> int:
     if os.path.isdir(args.out):
         raise StoreError(f"--out {args.out}: is a directory; give a file name, e.g. "
                          f"--out {os.path.join(args.out, 'squeak.wav')}.")
+    suffix = os.path.splitext(args.out)[1].lower()
+    if suffix in OTHER_AUDIO_SUFFIXES:
+        stem = os.path.splitext(args.out)[0]
+        raise StoreError(f"--out {args.out}: hipstudy wav writes WAV audio (16-bit PCM), not "
+                         f"{suffix[1:]}; give a name ending in .wav and convert it, e.g. sox "
+                         f"{stem}.wav {args.out}.")
     _refuse_out_in_stores(args.out, [args.store])
     parent = os.path.dirname(os.path.abspath(args.out))
     while not os.path.exists(parent):
@@ -329,10 +335,22 @@ def cmd_wav(args: argparse.Namespace) -> int:
 
     cfg = OmegaConf.create(str(case.config_yaml.values.item()))
     band = tuple(float(b) for b in cfg.analysis.band_hz)
-    path = write_squeak_wav(ay, float(ds.attrs["layout"]["sample_rate_hz"]), args.out,
-                            band_hz=band)
-    print(f"{path}: vertical head acceleration, band {band[0]:g}-{band[1]:g} Hz")
+    rate_hz = float(ds.attrs["layout"]["sample_rate_hz"])
+    path = write_squeak_wav(ay, rate_hz, args.out, band_hz=band, min_duration_s=WAV_MIN_S)
+    motion_s = ay.size / rate_hz
+    looped = f", looped to at least {WAV_MIN_S:g} s of audio" if motion_s < WAV_MIN_S else ""
+    print(f"{path}: vertical head acceleration, band {band[0]:g}-{band[1]:g} Hz, "
+          f"{motion_s:.3g} s of motion{looped}")
     return 0
+
+
+WAV_MIN_S = 3.0
+"""Shortest audio ``hipstudy wav`` writes [s]: shorter motion is looped (a 0.2 s case is
+too short to hear as a tone)."""
+OTHER_AUDIO_SUFFIXES = (".mp3", ".ogg", ".oga", ".opus", ".flac", ".m4a", ".aac", ".aif",
+                        ".aiff", ".wma")
+"""Names of other audio formats, refused for ``hipstudy wav --out`` (it would write WAV
+under them); any other name, ``/dev/stdout`` included, is written as given."""
 
 
 def _refuse_out_in_stores(out: str, stores: Sequence[str]) -> None:

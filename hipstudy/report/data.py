@@ -78,7 +78,7 @@ def open_store(path: str | Path) -> xr.Dataset:
     """
     path = location(path)
     if not exists(path):
-        raise StoreError(f"Store {str(path)!r} does not exist; give the path of a study store.")
+        raise StoreError(f"{path}: no such study store.")  # as every verb says it
     try:
         ds = open_study(path)
     except StoreError:

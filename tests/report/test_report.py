@@ -216,7 +216,7 @@ def test_compare_matches_on_shared_axes_and_calls_out_differences(
 
 def test_bad_inputs_raise_store_errors(grid_store: Path, unrelated_study: xr.Dataset,
                                        tmp_path: Path) -> None:
-    with pytest.raises(StoreError, match="does not exist"):
+    with pytest.raises(StoreError, match="nowhere.zarr: no such study store"):
         build_report([tmp_path / "nowhere.zarr"], tmp_path / "out")
     plain = tmp_path / "plain.zarr"
     xr.Dataset({"a": ("x", np.arange(3.0))}).to_zarr(plain, zarr_format=3, consolidated=False)

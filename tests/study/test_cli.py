@@ -54,6 +54,18 @@ def test_wav_of_one_case(grid_store, tmp_path):
     # write_squeak_wav loops to >= 3 s at 44.1 kHz, normalised to 0.9 of full scale.
     assert rate == 44100 and pcm.size >= 3 * 44100
     assert np.max(np.abs(pcm)) == pytest.approx(0.9 * 32767, rel=0.01)
+    # The 5 ms case (251 samples at 50 kHz: 5.02 ms) is looped, and the line says so.
+    assert done.stdout == (f"{out}: vertical head acceleration, band 300-10000 Hz, 0.00502 s "
+                           "of motion, looped to at least 3 s of audio\n")
+
+
+def test_wav_refuses_another_audio_formats_name(grid_store, tmp_path):
+    # It wrote WAV bytes under a.mp3 without a word (found by a fresh-user audit).
+    message = _bad(tmp_path, ["wav", str(grid_store), "--case", "cup_radius_mm=25,friction=dry",
+                              "--out", "a.mp3"])
+    assert message == ("hipstudy: error: --out a.mp3: hipstudy wav writes WAV audio (16-bit "
+                       "PCM), not mp3; give a name ending in .wav and convert it, e.g. sox "
+                       "a.wav a.mp3.\n")
 
 
 def test_single_case_run_prints_the_summary(tmp_path):

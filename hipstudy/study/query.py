@@ -426,8 +426,11 @@ def _parsed_filter(where: str, option: str) -> ast.Expression:
     try:
         return ast.parse(where.strip(), mode="eval")
     except SyntaxError as exc:
-        raise StoreError(f"{option} {where!r} is not a valid selection (syntax error at "
-                         f"column {exc.offset}); write e.g. \"friction == 'dry' and "
+        # Python gives offset 0 for an expression that ends too early ("a >").
+        where_at = f"at column {exc.offset}" if exc.offset else "at its end"
+        reason = "" if exc.msg == "invalid syntax" else f": {exc.msg}"
+        raise StoreError(f"{option} {where!r} is not a valid selection (syntax error "
+                         f"{where_at}{reason}); write e.g. \"friction == 'dry' and "
                          "cup_radius_mm >= 16\".") from None
 
 

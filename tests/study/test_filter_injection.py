@@ -63,8 +63,11 @@ def test_a_huge_filter_is_refused_as_a_filter(where: str) -> None:
     # value, the reminder to quote it (found by a fresh-user audit).
     ("fricton == 'dry'", "no column 'fricton' (did you mean friction?); columns are "),
     ("friction == dry", "no column 'dry' (a text value is quoted: == 'dry'); columns are "),
+    # Python reports offset 0 for an expression cut short; it said "at column 0".
+    ("cup_radius_mm >", "(syntax error at its end)"),
+    ("(friction == 'dry'", "(syntax error at column 1: '(' was never closed)"),
 ])
-def test_an_unknown_name_in_a_filter_gets_a_hint(where: str, said: str) -> None:
+def test_a_filter_mistake_gets_a_hint(where: str, said: str) -> None:
     with pytest.raises(StoreError) as info:
         matching(FRAME, where, "--where")
     assert said in str(info.value)

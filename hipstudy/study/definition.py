@@ -46,6 +46,9 @@ class StudyDefinition:
     overrides: tuple[str, ...] = ()
     sweeps: tuple[tuple[str, str], ...] = ()
     zips: dict = field(default_factory=dict)
+    source: str = ""
+    """How messages name the study file (empty for the built-in default without a file);
+    not part of the study's data (:meth:`to_dict`)."""
 
     def to_dict(self) -> dict:
         """Plain-data form (stored in the study's provenance)."""
@@ -101,9 +104,11 @@ def _find(name: str) -> Path:
 
 
 def _shown(path: Path) -> str:
-    """How messages name a study file: ``studies/NAME.yaml`` in a studies dir, else its path."""
-    in_dirs = path.parent in {d.resolve() for d in studies_dirs() if d.is_dir()}
-    return f"studies/{path.stem}.yaml" if in_dirs else str(path)
+    """How messages name a study file: ``studies/NAME.yaml`` in the built-in studies dir,
+    else its path (a user config directory's ``studies/`` is one of several)."""
+    builtin = studies_dir()
+    in_builtin = builtin.is_dir() and path.parent == builtin.resolve()
+    return f"studies/{path.stem}.yaml" if in_builtin else str(path)
 
 
 def _compose_file(path: Path, label: str) -> DictConfig:
@@ -174,7 +179,7 @@ def load_study(name: str) -> StudyDefinition:
     if not isinstance(zips, dict) or not all(isinstance(v, list) for v in zips.values()):
         raise ConfigError(f"{label} zip={zips}: give a mapping name: [key, key].")
     return StudyDefinition(name, str(data.get("description") or ""), tuple(overrides), sweeps,
-                           {str(k): [str(x) for x in v] for k, v in zips.items()})
+                           {str(k): [str(x) for x in v] for k, v in zips.items()}, label)
 
 
 def default_study() -> StudyDefinition:

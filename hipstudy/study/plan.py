@@ -291,8 +291,34 @@ def plan_study(definition: StudyDefinition, command_overrides: Sequence[str] = (
     ConfigError
         A malformed sweep, an unknown key or option, an invalid value in any case,
         a sweep without ``-m``, two cases with the same id, or cases that disagree on
-        the time grid.
+        the time grid. A fault of a value the study file gave (and the command line did
+        not) names the file first.
     """
+    try:
+        return _plan(definition, command_overrides, multirun, zips, analyse, max_cases, note)
+    except ConfigError as exc:
+        raise _named_for_the_file(exc, definition, command_overrides) from None
+
+
+def _named_for_the_file(exc: ConfigError, definition: StudyDefinition,
+                        command_overrides: Sequence[str]) -> ConfigError:
+    """``exc`` prefixed with the study file when the key it names (``key=value: ...``) is
+    the file's, not the command line's: ``friction=lw: unknown option`` from a study's
+    grid did not say which file to fix."""
+    text = str(exc)
+    if not definition.source or text.startswith(definition.source):
+        return exc
+    key = _key(text.split(":", 1)[0]).strip()
+    given_by_file = {_key(o) for o in definition.overrides} | {_key(k) for k, _ in
+                                                               definition.sweeps}
+    if key in given_by_file and key not in {_key(o) for o in command_overrides}:
+        return type(exc)(f"{definition.source}: {text}")
+    return exc
+
+
+def _plan(definition: StudyDefinition, command_overrides: Sequence[str], multirun: bool,
+          zips: dict | None, analyse: bool, max_cases: float | None,
+          note: Callable[[str], None] | None) -> StudyPlan:
     file_sweeps = [f"{k}={v}" for k, v in definition.sweeps]
     file_fixed, file_axes = split_overrides(list(definition.overrides) + file_sweeps)
     cli_fixed, cli_axes = split_overrides(command_overrides)

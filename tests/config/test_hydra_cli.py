@@ -220,3 +220,21 @@ def test_completion_script_and_python_m(tmp_path):
     assert done.returncode == 0 and done.stdout == script("bash")
     bash = subprocess.run(["bash", "-n"], input=done.stdout, capture_output=True, text=True)
     assert bash.returncode == 0, bash.stderr
+
+
+def test_a_bad_value_from_a_study_file_names_the_file(capsys, tmp_path, monkeypatch):
+    # "friction=lw: unknown option" did not say which file to fix; a user config dir's
+    # study was named "studies/bad.yaml", like a built-in one (found by a fresh-user audit).
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "studies").mkdir()
+    bad = tmp_path / "studies" / "bad.yaml"
+    bad.write_text("description: x\noverrides: [solver.duration_s=0.01]\n"
+                   "grid:\n  friction: dry,lw\n")
+    code, _, err = _run(capsys, "run", "--config-dir", str(tmp_path), "--study", "bad",
+                        "--cfg", "job")
+    assert code == 2
+    assert err.startswith(f"hipstudy: error: {bad}: friction=lw: unknown option; ")
+    # The same key given on the command line is the command line's fault, not the file's.
+    code, _, err = _run(capsys, "run", "--config-dir", str(tmp_path), "--study", "bad",
+                        "--cfg", "job", "friction=lx")
+    assert err.startswith("hipstudy: error: friction=lx: unknown option; ")

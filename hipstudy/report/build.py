@@ -231,6 +231,28 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
                      extra_figures=extra), (audio, rate)
 
 
+COUNT_COLUMNS = ("n_impacts",)
+"""Integer results: whole numbers in ``summary.csv`` (a non-ok case's is empty, not NaN
+forcing ``1.0`` on every other)."""
+LIST_SEPARATOR = ";"
+"""Between the numbers of a list cell of ``summary.csv`` (the section points)."""
+
+
+def csv_table(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` as ``summary.csv`` holds it: counts as integers, lists as numbers joined by
+    :data:`LIST_SEPARATOR` (``[5.01, 5.02]`` was Python's repr of a list), 17 significant
+    digits kept."""
+    out = table.copy()
+    for column in COUNT_COLUMNS:
+        if column in out:
+            out[column] = out[column].round().astype("Int64")
+    for column in out.columns:
+        if out[column].dtype == object and any(isinstance(v, list) for v in out[column]):
+            out[column] = [LIST_SEPARATOR.join(repr(float(x)) for x in v)
+                           if isinstance(v, list) else v for v in out[column]]
+    return out
+
+
 def _audio_rate(band_hz: tuple[float, float]) -> int:
     return (REPORT_AUDIO_RATE_HZ if band_hz[1] < REPORT_AUDIO_RATE_HZ / 2
             else 2 * REPORT_AUDIO_RATE_HZ)
@@ -364,7 +386,7 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
         summary = summary[["study", *[c for c in summary.columns if c != "study"]]]
     summary_csv, markdown, index = (out_dir / entry for entry in ENTRY_FILES)
     with written_whole(summary_csv) as partial:
-        summary.to_csv(partial, index=False)
+        csv_table(summary).to_csv(partial, index=False)
     write_markdown(content, markdown)
     write_html(content, index)
     _replace_manifest(out_dir, report_files(content), earlier)

@@ -40,3 +40,14 @@ def test_relative_initial_positions_say_they_are_fractions_of_the_clearance():
     assert fixed["implant.clearance_mm"] == "0.05"
     assert _fixed({"initial.relative": False, "initial.y_mm": 0.049}, [])["initial.y_mm"] == \
         "0.049"
+
+
+def test_summary_csv_holds_counts_as_integers_and_lists_as_numbers():
+    # n_impacts read "1.0" (NaN of a failed case made the column float) and the section
+    # points "[5.0098..., 5.0101...]", Python's repr of a list.
+    from hipstudy.report.build import csv_table
+
+    table = pd.DataFrame({"status": ["ok", "failed"], "n_impacts": [1.0, float("nan")],
+                          "section_x_um": [[5.0098, 5.0101], []]})
+    text = csv_table(table).to_csv(index=False)
+    assert text == "status,n_impacts,section_x_um\nok,1,5.0098;5.0101\nfailed,,\n"

@@ -22,6 +22,7 @@ import contextlib
 import functools
 import hashlib
 import json
+import os
 from importlib import metadata
 from pathlib import Path
 
@@ -35,6 +36,10 @@ SCHEMA_PACKAGES = ("numpy", "scipy", "numba", "xarray", "pandas")
 """Packages whose versions take part in the key (they build the probe's Dataset)."""
 CACHE_FOLDER = "probe-schemas"
 """Sub-folder of the numba cache folder that holds the cached schemas."""
+MAX_CACHED = 256
+"""Schemas kept in the cache folder (~12 kB each); beyond it the least recently used go.
+Every edit of the package is a new key, so without a bound a development checkout
+gathered 1,084 stale files (13 MB)."""
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 """The hipstudy package folder (source checkout or installed wheel alike)."""
 
@@ -107,7 +112,10 @@ def cached_schema(probe_yaml: str, analyse: bool
     folder = local_numba_cache() / CACHE_FOLDER
     path = folder / f"{probe_key(probe_yaml, analyse)}.json"
     try:
-        return _decode(path.read_text())
+        served = _decode(path.read_text())
+        with contextlib.suppress(OSError):
+            os.utime(path)  # recently used: kept by the pruning below
+        return served
     except (OSError, ValueError, KeyError, TypeError):
         pass
     schema, other = simulate_schema(probe_yaml, analyse)
@@ -126,3 +134,19 @@ def _write_atomically(folder: Path, path: Path, text: str) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         with written_whole(path) as partial:
             partial.write_text(text)
+    _prune(folder)
+
+
+def _prune(folder: Path, keep: int = MAX_CACHED) -> None:
+    """Remove all but the ``keep`` most recently used schemas (modification time, which a
+    read refreshes). Several processes may prune at once: a file already gone is fine, and
+    a schema removed under a reader is only simulated again."""
+    with contextlib.suppress(OSError):
+        files = []
+        for entry in os.scandir(folder):
+            if entry.name.endswith(".json"):
+                with contextlib.suppress(OSError):
+                    files.append((entry.stat().st_mtime_ns, entry.path))
+        for _, stale in sorted(files, reverse=True)[keep:]:
+            with contextlib.suppress(OSError):
+                os.unlink(stale)

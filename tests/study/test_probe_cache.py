@@ -106,3 +106,27 @@ def test_a_store_whose_channels_are_in_another_order_is_refused() -> None:
     assert channels(other_order)[:2] == [series[1], series[0]]
     conflict = _describe_conflict(stored, other_order, plan, plan.case_ids())
     assert conflict is not None and "another channel order" in conflict
+
+
+def test_the_cache_keeps_the_most_recently_used_schemas(cache_dir: Path) -> None:
+    # Every package edit is a new key: unbounded, a development checkout gathered 1,084
+    # stale files. Beyond MAX_CACHED the least recently used (mtime, refreshed on a read)
+    # go; the one just served stays.
+    import os
+
+    folder = cache_dir / probe.CACHE_FOLDER
+    folder.mkdir(parents=True)
+    for k in range(6):
+        (folder / f"old{k}.json").write_text("{}")
+        os.utime(folder / f"old{k}.json", ns=(k * 10**9, k * 10**9))  # old0 the oldest
+    (folder / "notes.txt").write_text("not a schema")
+    probe._prune(folder, keep=4)
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "notes.txt", "old2.json", "old3.json", "old4.json", "old5.json"]
+    probe_yaml = _yaml(PROBE)
+    probe.cached_schema(probe_yaml, True)               # written, then pruned to 256
+    key = f"{probe.probe_key(probe_yaml, True)}.json"
+    os.utime(folder / key, ns=(0, 0))                   # as if long unused
+    probe.cached_schema(probe_yaml, True)               # a read refreshes it
+    probe._prune(folder, keep=1)
+    assert [p.name for p in folder.glob("*.json")] == [key]

@@ -570,27 +570,39 @@ def cmd_completion(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hipstudy`` console script; returns the exit code.
 
-    Output piped into a reader that stops early (``hipstudy run --help | head``) ends the
+    Output piped into a reader that stops early (``hipstudy query ... | head``) ends the
     command quietly with 141 (128 + SIGPIPE), as any Unix tool's; a study so stopped says
-    on stderr that its finished cases are kept.
+    so on stderr, if that is still open.
     """
     try:
-        return _main(argv)
+        try:
+            return _main(argv)
+        finally:  # argparse's --help and errors leave by SystemExit
+            # Written here, not by Python at exit, where a closed pipe's error prints
+            # "Exception ignored ... BrokenPipeError" and ends with exit 120.
+            sys.stdout.flush()
+            sys.stderr.flush()
     except BrokenPipeError:
-        if not _reader_gone():
+        gone = _gone_readers()
+        if not gone:
             raise
-        _silence([1])  # Python's flush of stdout at exit would fail again
+        _silence(gone)  # what is left in Python's buffers goes nowhere, quietly
         return EXIT_OUTPUT_CLOSED
 
 
-def _reader_gone() -> bool:
-    """True when stdout is a pipe whose reader has exited (``poll`` reports an error)."""
-    try:
-        poller = select.poll()
-        poller.register(1, select.POLLOUT)
-        return any(events & select.POLLERR for _, events in poller.poll(0))
-    except (OSError, ValueError, AttributeError):
-        return False
+def _gone_readers() -> list[int]:
+    """stdout and stderr, those of them that are pipes whose reader has exited (``poll``
+    reports an error on the writing end)."""
+    gone = []
+    for fd in (1, 2):
+        try:
+            poller = select.poll()
+            poller.register(fd, select.POLLOUT)
+            if any(events & select.POLLERR for _, events in poller.poll(0)):
+                gone.append(fd)
+        except (OSError, ValueError, AttributeError):
+            pass
+    return gone
 
 
 def _main(argv: Sequence[str] | None) -> int:
@@ -618,10 +630,11 @@ def _main(argv: Sequence[str] | None) -> int:
               f"{_interrupted_sentence(args)}", file=sys.stderr)
         return 128 + exc.signum if terminated else EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - every fault ends in one sentence
-        if isinstance(exc, BrokenPipeError) and _reader_gone():
-            if args.verb == "run":
-                print(f"hipstudy: the output's reader exited (a closed pipe); {RUN_STOPPED}",
-                      file=sys.stderr)
+        if isinstance(exc, BrokenPipeError) and (gone := _gone_readers()):
+            if args.verb == "run" and not args.cfg and 2 not in gone:
+                print("hipstudy: stdout's reader exited (a closed pipe) before the run's last "
+                      "line; finished cases are kept; rerun the same command to finish (it "
+                      "skips them).", file=sys.stderr)
             raise
         if os.environ.get("HIPSTUDY_TRACEBACK"):
             raise

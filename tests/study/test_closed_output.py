@@ -1,44 +1,75 @@
 """Output piped into a reader that stops early (``| head``): a quiet exit 141, as any Unix
-tool's, never a traceback; a study so stopped says on stderr that its cases are kept."""
+tool's, never a traceback or Python's "Exception ignored ... BrokenPipeError" (exit 120);
+a study so stopped says so on stderr, if that is still open.
+
+Python's stdout is block-buffered into a pipe unless PYTHONUNBUFFERED is set (as in some
+shells and CI runners): the first write then comes at the end, or at each line. Each test
+runs both ways.
+"""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 
+import pytest
+
 from hipstudy import cli
 from hipstudy.study.query import open_study
 from tests.study.conftest import hipstudy_env
 
-
-def _first_line_then_close(args: list[str], cwd) -> tuple[str, int, str]:
-    """Run ``hipstudy ARGS``, read one line of its stdout, close the pipe (``| head -1``);
-    return that line, the exit code and stderr."""
-    proc = subprocess.Popen([sys.executable, "-m", "hipstudy.cli", *args], cwd=cwd,
-                            env=hipstudy_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    first = proc.stdout.readline()
-    proc.stdout.close()
-    err = proc.stderr.read()
-    return first, proc.wait(timeout=300), err
+BUFFERING = pytest.mark.parametrize("unbuffered", [False, True],
+                                    ids=["buffered", "unbuffered"])
 
 
-def test_help_into_a_closed_pipe_exits_quietly(tmp_path):
-    # `hipstudy run --help | head -1` printed a BrokenPipeError traceback (exit 1): the
-    # help, with every config key, is longer than a pipe's buffer.
-    first, code, err = _first_line_then_close(["run", "--help"], tmp_path)
-    assert first.startswith("usage: hipstudy run")
+def _into_a_closed_pipe(args: list[str], cwd, unbuffered: bool,
+                        stderr_too: bool = False) -> tuple[int, str]:
+    """Run ``hipstudy ARGS`` with stdout (``stderr_too``: and stderr, ``2>&1``) into a pipe
+    whose reader has already exited; return the exit code and stderr."""
+    env = hipstudy_env()
+    env.pop("PYTHONUNBUFFERED", None)
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    proc = subprocess.Popen([sys.executable, "-m", "hipstudy", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT if stderr_too else subprocess.PIPE,
+                            text=True)
+    proc.stdout.close()  # the reader is gone before the first write
+    err = "" if stderr_too else proc.stderr.read()
+    return proc.wait(timeout=300), err
+
+
+@BUFFERING
+@pytest.mark.parametrize("args", [["run", "--help"], ["completion", "bash"],
+                                  ["run", "--cfg", "job"]])
+def test_output_into_a_closed_pipe_exits_quietly(tmp_path, unbuffered, args):
+    # `hipstudy run --help | head -1` printed a BrokenPipeError traceback (exit 1), and with
+    # buffered output "Exception ignored ..." (exit 120).
+    code, err = _into_a_closed_pipe(args, tmp_path, unbuffered)
     assert code == cli.EXIT_OUTPUT_CLOSED == 141
     assert err == ""
 
 
-def test_a_run_into_a_closed_pipe_keeps_its_cases_and_says_so(tmp_path):
-    # `hipstudy run ... | head -1` ended "hipstudy: error: unexpected BrokenPipeError" with
-    # exit 2 after the case had run. The case is kept; the sentence says so.
-    store = tmp_path / "piped.zarr"
-    first, code, err = _first_line_then_close(
-        ["run", "--no-progress", "solver.duration_s=0.01", f"study.store={store}"], tmp_path)
-    assert first.startswith("dask dashboard: ")
+def test_stderr_into_the_same_closed_pipe_exits_quietly(tmp_path):
+    # `... 2>&1 | head`: stderr's buffer is the dead pipe too (it ended in exit 120).
+    code, _ = _into_a_closed_pipe(["status", "no_such.zarr"], tmp_path, False, stderr_too=True)
     assert code == cli.EXIT_OUTPUT_CLOSED
-    assert err == f"hipstudy: the output's reader exited (a closed pipe); {cli.RUN_STOPPED}\n"
-    assert str(open_study(store).status.values) == "ok"  # one case: no grid dimension
+
+
+@BUFFERING
+def test_a_run_into_a_closed_pipe_keeps_its_cases_and_says_so(tmp_path, unbuffered):
+    # `hipstudy run ... | head -1` ended "hipstudy: error: unexpected BrokenPipeError" with
+    # exit 2. Buffered, the first write is the last: the case runs, then the exit is quiet.
+    # Unbuffered, the first line fails: the run stops and says so on stderr.
+    store = tmp_path / "piped.zarr"
+    code, err = _into_a_closed_pipe(
+        ["run", "--no-progress", "solver.duration_s=0.01", f"study.store={store}"], tmp_path,
+        unbuffered)
+    assert code == cli.EXIT_OUTPUT_CLOSED
+    if unbuffered:
+        assert err == ("hipstudy: stdout's reader exited (a closed pipe) before the run's last "
+                       "line; finished cases are kept; rerun the same command to finish (it "
+                       "skips them).\n")
+    else:
+        assert err == ""
+        assert str(open_study(store).status.values) == "ok"  # one case: no grid dimension

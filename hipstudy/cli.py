@@ -652,29 +652,39 @@ def _stop_on_signals() -> Callable[[], None] | None:
 
     A batch system ends a job with SIGTERM, then SIGKILL some seconds later (SLURM's
     ``KillWait``, 30 s by default): in between the run closes its record, keeps its
-    finished cases, releases its lock and stops its cluster. A second signal during that
-    cleanup ends the process at once (the default action), as a user asking twice expects.
+    finished cases, releases its lock and stops its cluster. A SIGTERM during that cleanup
+    ends the process at once (the default action), as a user asking twice expects.
 
     SIGHUP comes when the terminal goes away (an ssh session dropped, a window closed) and
     is handled the same way, except where it is ignored (``nohup hipstudy run ...``), which
-    is left as it is, and the hang-ups after the first are ignored. From the first on,
-    whatever the command would print to that terminal goes to ``/dev/null`` (a hung-up
-    terminal fails every write with EIO, which would end the cleanup); output redirected
-    to a file still gets the closing line.
+    is left as it is. Hang-ups after the first signal only silence the terminal, and after
+    a handled hang-up SIGHUP stays ignored to the exit. From a hang-up on, whatever the
+    command would print to that terminal goes to ``/dev/null`` (a hung-up terminal fails
+    every write with EIO, which would end the cleanup); output redirected to a file still
+    gets the closing line.
     """
     if threading.current_thread() is not threading.main_thread():
         return None
     terminal_fds = [fd for fd in (1, 2) if _is_terminal(fd)]
 
+    handled: list[int] = []
+
+    def hung_up_again(signum: int, frame: object) -> None:
+        _silence(terminal_fds)
+
     def stop(signum: int, frame: object) -> None:
+        # From the first on, whichever it was: a SIGTERM ends the process at once, and a
+        # hang-up only silences the terminal. A hang-up comes more than once (the shell
+        # passes it on to its jobs, and the kernel sends its own to the terminal's
+        # foreground group as the shell exits): the later ones are not a person asking
+        # twice.
+        if signal.SIGTERM in previous:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        if signal.SIGHUP in previous:
+            signal.signal(signal.SIGHUP, hung_up_again)
         if signum == signal.SIGHUP:
-            # A hang-up comes more than once (the shell passes it on to its jobs, and the
-            # kernel sends its own to the terminal's foreground group as the shell exits):
-            # the later ones are not a person asking twice.
-            signal.signal(signum, signal.SIG_IGN)
             _silence(terminal_fds)
-        else:
-            signal.signal(signum, signal.SIG_DFL)
+        handled.append(signum)
         raise Terminated(signum)
 
     previous = {}
@@ -684,6 +694,10 @@ def _stop_on_signals() -> Callable[[], None] | None:
 
     def restore() -> None:
         for signum, handler in previous.items():
+            if signum == signal.SIGHUP and signal.SIGHUP in handled:
+                # Ignored to the end: a late hang-up must not kill the exit itself.
+                signal.signal(signum, signal.SIG_IGN)
+                continue
             # None: a handler installed outside Python, which cannot be put back; the default.
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
 

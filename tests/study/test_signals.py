@@ -225,6 +225,9 @@ def test_sigterm_becomes_terminated_and_the_handler_is_restored(monkeypatch, cap
     assert time.monotonic() - start < 5.0  # the sleep was cut short (bound only vs 10 s)
     assert capsys.readouterr().err == "hipstudy: terminated (SIGTERM); nothing was changed.\n"
     assert signal.getsignal(signal.SIGTERM) is before
+    # A handled SIGTERM leaves SIGHUP as it found it (only a handled hang-up ignores later
+    # ones to the exit).
+    assert signal.getsignal(signal.SIGHUP) is not signal.SIG_IGN
 
 
 @pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
@@ -245,6 +248,35 @@ def test_nohup_is_respected_and_sighup_is_handled_otherwise(monkeypatch, capsys)
         assert cli.main(["status", "S.zarr"]) == 0
         assert callable(seen[-1])
         assert signal.getsignal(signal.SIGHUP) is signal.SIG_DFL
+    finally:
+        signal.signal(signal.SIGHUP, before)
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(),
+                    reason="a real SIGHUP with no handler (off the main thread) ends pytest")
+def test_a_second_hang_up_during_cleanup_does_not_cut_it_short(monkeypatch, capsys):
+    # The shell passes the hang-up on and the kernel sends its own: the second, during the
+    # first's cleanup, must neither raise again nor kill; a late one after the exit code is
+    # decided is ignored too (SIGHUP stays ignored once one was handled).
+    monkeypatch.setattr(cli, "_is_terminal", lambda fd: False)  # never silence pytest's fds
+    cleaned = []
+
+    def signalled(args):
+        try:
+            os.kill(os.getpid(), signal.SIGHUP)
+            time.sleep(10.0)  # interrupted at once by the handler
+        finally:
+            os.kill(os.getpid(), signal.SIGHUP)  # the second hang-up, during cleanup
+            time.sleep(0.2)                       # delivered here: must not raise
+            cleaned.append(True)
+
+    monkeypatch.setattr(cli, "cmd_status", signalled)
+    before = signal.getsignal(signal.SIGHUP)
+    try:
+        assert cli.main(["status", "S.zarr"]) == cli.EXIT_HUNG_UP
+        assert cleaned == [True]
+        assert capsys.readouterr().err == "hipstudy: hung up (SIGHUP); nothing was changed.\n"
+        assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
     finally:
         signal.signal(signal.SIGHUP, before)
 

@@ -110,13 +110,14 @@ def _change(what: str, unit: str, fmt: str, rule: str, va: float, vb: float) -> 
     if rule == "fraction":
         return f"{shown} ({vb - va:+.3f})" if abs(vb - va) > FRACTION_CHANGE else None
     if va == 0.0 and vb != 0.0:
-        return shown  # from nothing: no relative change to give
+        # From nothing: no relative change to give; called out if it shows in the digits.
+        return shown if text(vb) != text(va) else None
     change = _relative(va, vb)
     if not (np.isfinite(change) and change > RELATIVE_CHANGE):
         return None
     if rule == "level" and va > 0 and vb > 0:
         return f"{shown} ({20.0 * np.log10(vb / va):+.1f} dB)"
-    return f"{shown} ({(vb - va) / va:+.0%})"
+    return f"{shown} ({(vb - va) / abs(va):+.0%})"  # abs: a gap is a negative penetration
 
 
 def differences(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
@@ -165,7 +166,7 @@ def differences(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
     case_notes = []
     for _, row in merged.iterrows():
         label = ", ".join(f"{a}={format_value(row[a])}" for a in [*axes, *extra_axes]) or \
-            "the case"  # single cases, compared one to one
+            "The case"  # single cases, compared one to one
         if row["status" + sa] != row["status" + sb]:
             case_notes.append(f"{label}: status {row['status' + sa]} → {row['status' + sb]}.")
             continue
@@ -179,7 +180,7 @@ def differences(base: pd.DataFrame, other: pd.DataFrame, axes: Sequence[str],
                                float(row[column + sb])):
                 notes.append(note)
         if notes:
-            case_notes.append(f"{label[0].upper()}{label[1:]}: " + "; ".join(notes) + ".")
+            case_notes.append(f"{label}: " + "; ".join(notes) + ".")
     summary = (f"{len(case_notes)} of {len(merged)} matched cases differ between {a_name} and "
                f"{b_name} (status, class, a result changed by more than "
                f"{RELATIVE_CHANGE:.0%} or a fraction of the time by more than "

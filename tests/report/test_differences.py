@@ -58,3 +58,17 @@ def test_how_cases_were_matched_reads_as_a_sentence():
     assert matched_count(1, []) == "1 case matched one to one"
     assert matched_count(4, ["cup_radius_mm", "friction"]) == (
         "4 cases matched on cup_radius_mm, friction")
+
+
+def test_labels_keep_their_column_names_and_signs_follow_the_change():
+    # "Cup_radius_mm=25: ..." was capitalised from the column name; a negative baseline
+    # (a case that never touched: max penetration is its smallest gap, negative) gave a
+    # change of the wrong sign; a change from 0 too small to show was called out.
+    base = pd.concat([_case(max_penetration_um=-0.1)], ignore_index=True).assign(
+        cup_radius_mm=25.0)
+    other = _case(max_penetration_um=-0.2, squeak_amplitude_m_s2=254.0).assign(
+        cup_radius_mm=25.0)
+    summary, note = differences(base, other, ["cup_radius_mm"], ("a", "b"), ({}, {}))
+    assert note == "cup_radius_mm=25: max penetration -0.1 µm → -0.2 µm (-100%)."
+    summary, = _notes(_case(dominant_frequency_hz=0.0), _case(dominant_frequency_hz=1e-12))
+    assert summary.startswith("0 of 1")

@@ -200,7 +200,9 @@ def command_line_first(file_axes: Sweeps, file_zips: Mapping[str, Sequence[str]]
     The command line wins over the study file, for sweeps as for fixed values (Hydra's
     rule for a sweeper's ``params`` too): ``--study demo implant.cup_radius_mm=20`` runs
     the demo grid at 20 mm only, ``-m implant.cup_radius_mm=20,14`` sweeps those instead.
-    A key set again leaves the zips it was in; a zip left with one key is no zip.
+    A key swept again stays in its zip (its new values pair with the others', so they
+    must be as many); a key given one value leaves the zip, and a zip left with one key is
+    no zip.
 
     Returns
     -------
@@ -209,12 +211,12 @@ def command_line_first(file_axes: Sweeps, file_zips: Mapping[str, Sequence[str]]
     zips : dict of str to list of str
         The study file's zips, without the keys the command line sets.
     """
-    given = {_key_name(o.get_key_element()) for o in _parse(cli_fixed)}
-    given |= {_key_name(key) for key, _ in cli_axes}
+    fixed = {_key_name(o.get_key_element()) for o in _parse(cli_fixed)}
+    given = fixed | {_key_name(key) for key, _ in cli_axes}
     axes = [(key, values) for key, values in file_axes if _key_name(key) not in given]
     zips = {}
     for name, keys in file_zips.items():
-        kept = [str(k) for k in keys if _key_name(str(k)) not in given]
+        kept = [str(k) for k in keys if _key_name(str(k)) not in fixed]
         if len(kept) > 1 or len(kept) == len(keys):
             zips[str(name)] = kept
     return axes, zips

@@ -93,6 +93,16 @@ def test_a_key_the_command_line_sets_leaves_the_studys_zip(capsys, tmp_path, mon
     assert code == 0, err
     assert [(c["initial"]["x_mm"], c["initial"]["y_mm"]) for c in _documents(out)] == [
         (0.005, 0.0), (0.005, 0.01), (0.005, -0.01)]
+    # Swept again, a zipped key stays zipped: its new values pair with y's (a product of
+    # 3 x 3 before the review), and must be as many.
+    code, out, err = _run(capsys, "run", "--study", "positions.yaml", "--cfg", "all", "-m",
+                          "initial.x_mm=0.001,0.002,0.003")
+    assert code == 0, err
+    assert [(c["initial"]["x_mm"], c["initial"]["y_mm"]) for c in _documents(out)] == [
+        (0.001, 0.0), (0.002, 0.01), (0.003, -0.01)]
+    code, _, err = _run(capsys, "run", "--study", "positions.yaml", "--cfg", "all", "-m",
+                        "initial.x_mm=0.001,0.002")
+    assert code == 2 and "zipped sweeps need equal lengths" in err
 
 
 def test_cfg_all_prints_every_case_of_the_grid(capsys, tmp_path, monkeypatch):

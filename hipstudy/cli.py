@@ -23,6 +23,7 @@ exited early (``| head``), quietly. No fault prints a traceback unless
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import select
 import shlex
@@ -148,9 +149,32 @@ def _with_store(config_yaml: str, store: str) -> str:
             in_study = line.rstrip() == "study:"
         elif in_study and line.startswith("  store: "):
             given = line[len("  store: "):].strip()
-            if given.strip("'\"") != store:
-                lines[i] = f"  store: {store}  # named for the overrides (default {given})\n"
+            if _same_store(given, store):
+                continue
+            lines[i] = f"  store: {_yaml_text(store)}  # named for the overrides (default " \
+                f"{given})\n"
     return "".join(lines)
+
+
+def _same_store(given: str, store: str) -> bool:
+    """True when the YAML value ``given`` names ``store`` (``./x.zarr``, ``x.zarr/`` and
+    ``'x.zarr'`` all name ``x.zarr``)."""
+    import yaml
+
+    from hipstudy.study.objectstore import location
+
+    try:
+        return str(location(str(yaml.safe_load(given)))) == store
+    except Exception:  # noqa: BLE001 - an unreadable value is not the same store
+        return False
+
+
+def _yaml_text(text: str) -> str:
+    """``text`` as a YAML scalar: plain where that reads back the same, else quoted."""
+    import yaml
+
+    plain = ": " not in text and " #" not in text and text[:1] not in "!&*{}[]|>'\"%@`#,?-"
+    return text if plain and yaml.safe_load(text) == text else json.dumps(text)
 
 
 def _refuse_verbs_as_overrides(overrides: Sequence[str]) -> None:

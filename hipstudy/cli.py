@@ -363,9 +363,21 @@ def cmd_wav(args: argparse.Namespace) -> int:
     path = write_squeak_wav(ay, rate_hz, args.out, band_hz=band, min_duration_s=WAV_MIN_S)
     motion_s = ay.size / rate_hz
     looped = f", looped to at least {WAV_MIN_S:g} s of audio" if motion_s < WAV_MIN_S else ""
+    # Into stdout itself (--out /dev/stdout > a.wav, or | sox ...), the line would be
+    # written after the audio, into the file or the pipe: it goes to stderr then.
     print(f"{path}: vertical head acceleration, band {band[0]:g}-{band[1]:g} Hz, "
-          f"{motion_s:.3g} s of motion{looped}")
+          f"{motion_s:.3g} s of motion{looped}",
+          file=sys.stderr if _is_stdout(args.out) else sys.stdout)
     return 0
+
+
+def _is_stdout(path: str) -> bool:
+    """True when ``path`` is the file or pipe this process's stdout writes to."""
+    try:
+        here, out = os.stat(path), os.fstat(sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        return False
+    return (here.st_dev, here.st_ino) == (out.st_dev, out.st_ino)
 
 
 WAV_MIN_S = 3.0

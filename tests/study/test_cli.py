@@ -141,3 +141,23 @@ def test_the_summary_says_no_contact_instead_of_a_negative_penetration():
     assert _summary_value("max_penetration", 2.14e-6) == "2.14 µm"
     assert _summary_value("dominant_frequency", float("nan")) == (
         "none: no squeak peak in analysis.band_hz")
+
+
+def test_wav_into_stdout_is_a_whole_wav_and_says_so_on_stderr(grid_store, tmp_path):
+    # --out /dev/stdout > a.wav wrote the status line into the file after the audio
+    # (an independent review found it; the RIFF header read back broken).
+    import subprocess
+    import sys
+
+    from tests.study.conftest import hipstudy_env
+
+    out = tmp_path / "piped.wav"
+    with out.open("wb") as sink:
+        done = subprocess.run([sys.executable, "-m", "hipstudy", "wav", str(grid_store),
+                               "--case", "cup_radius_mm=25,friction=dry", "--out",
+                               "/dev/stdout"], stdout=sink, stderr=subprocess.PIPE, text=True,
+                              env=hipstudy_env(), timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.startswith("/dev/stdout: vertical head acceleration")
+    rate, pcm = wavfile.read(out)
+    assert rate == 44100 and pcm.size >= 3 * 44100

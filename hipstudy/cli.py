@@ -122,7 +122,7 @@ def _summary_value(name: str, number: float) -> str:
         gap = display(name, -number, CLI_FORMAT)
         return f"none: no contact (closest gap {gap})"
     if name == "dominant_frequency" and not np.isfinite(number):
-        return "none: no squeak peak in analysis.band_hz"
+        return "none: no squeak peak found in analysis.band_hz"
     return display(name, number, CLI_FORMAT)
 
 

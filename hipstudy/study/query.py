@@ -442,7 +442,15 @@ def check_filter(where: str, columns: list[str], option: str) -> None:
     StoreError
         A syntax error, a construct outside :data:`FILTER_NODES`, or an unknown name.
     """
-    for node in ast.walk(_parsed_filter(where, option)):
+    tree = _parsed_filter(where, option)
+    # Unknown names tested for equality with a known column read as unquoted text values.
+    compared = {operand.id for cmp in ast.walk(tree) if isinstance(cmp, ast.Compare)
+                and all(isinstance(op, ast.Eq | ast.NotEq) for op in cmp.ops)
+                for operand in [cmp.left, *cmp.comparators]
+                if isinstance(operand, ast.Name) and any(
+                    isinstance(o, ast.Name) and o.id in columns
+                    for o in [cmp.left, *cmp.comparators])}
+    for node in ast.walk(tree):
         if not isinstance(node, FILTER_NODES):
             raise StoreError(f"{option} {where!r} is not a valid selection: "
                              f"{type(node).__name__} is not allowed (a filter compares "
@@ -453,7 +461,9 @@ def check_filter(where: str, columns: list[str], option: str) -> None:
                              f"{node.value!r} is not a number or a string.")
         if isinstance(node, ast.Name) and node.id not in columns:
             raise StoreError(f"{option} {where!r} is not a valid selection: no column "
-                             f"{node.id!r}{unknown_column_hint(node.id, columns)}; columns "
+                             f"{node.id!r}"
+                             f"{unknown_column_hint(node.id, columns, node.id in compared)}; "
+                             "columns "
                              f"are {', '.join(columns)}.")
 
 

@@ -140,7 +140,7 @@ def test_the_summary_says_no_contact_instead_of_a_negative_penetration():
     assert _summary_value("max_penetration", -1.0e-7) == "none: no contact (closest gap 0.1 µm)"
     assert _summary_value("max_penetration", 2.14e-6) == "2.14 µm"
     assert _summary_value("dominant_frequency", float("nan")) == (
-        "none: no squeak peak in analysis.band_hz")
+        "none: no squeak peak found in analysis.band_hz")
 
 
 def test_wav_into_stdout_is_a_whole_wav_and_says_so_on_stderr(grid_store, tmp_path):

@@ -63,6 +63,8 @@ def test_a_huge_filter_is_refused_as_a_filter(where: str) -> None:
     # value, the reminder to quote it (found by a fresh-user audit).
     ("fricton == 'dry'", "no column 'fricton' (did you mean friction?); columns are "),
     ("friction == dry", "no column 'dry' (a text value is quoted: == 'dry'); columns are "),
+    # Only a name tested for equality with a column reads as a text value.
+    ("cup_radius_mm > radius", "no column 'radius'; columns are "),
     # Python reports offset 0 for an expression cut short; it said "at column 0".
     ("cup_radius_mm >", "(syntax error at its end)"),
     ("(friction == 'dry'", "(syntax error at column 1: '(' was never closed)"),

@@ -23,6 +23,7 @@ exited early (``| head``), quietly. No fault prints a traceback unless
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import select
@@ -614,16 +615,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             return _main(argv)
         finally:  # argparse's --help and errors leave by SystemExit
-            # Written here, not by Python at exit, where a closed pipe's error prints
-            # "Exception ignored ... BrokenPipeError" and ends with exit 120.
-            sys.stdout.flush()
-            sys.stderr.flush()
+            _flush_standard_streams()
     except BrokenPipeError:
         gone = _gone_readers()
         if not gone:
             raise
         _silence(gone)  # what is left in Python's buffers goes nowhere, quietly
         return EXIT_OUTPUT_CLOSED
+
+
+def _flush_standard_streams() -> None:
+    """Write what Python still buffers for stdout and stderr here, not at exit, where a
+    closed pipe's error prints "Exception ignored ... BrokenPipeError" and ends with exit
+    120. A closed pipe is raised (:func:`main` ends quietly with 141); any other failure,
+    e.g. EIO from a terminal that hung up while SIGHUP was ignored, drops that stream's
+    rest into ``/dev/null``."""
+    for fd, stream in ((1, sys.stdout), (2, sys.stderr)):
+        try:
+            stream.flush()
+        except BrokenPipeError:
+            raise
+        except (OSError, ValueError):
+            _silence([fd])
+            with contextlib.suppress(OSError, ValueError):
+                stream.flush()
 
 
 def _gone_readers() -> list[int]:

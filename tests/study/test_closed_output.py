@@ -73,3 +73,24 @@ def test_a_run_into_a_closed_pipe_keeps_its_cases_and_says_so(tmp_path, unbuffer
     else:
         assert err == ""
         assert str(open_study(store).status.values) == "ok"  # one case: no grid dimension
+
+
+def test_a_dead_terminal_at_exit_drops_the_rest_quietly(monkeypatch):
+    # A terminal that hung up while SIGHUP was ignored fails the final flush with EIO: it
+    # printed "unexpected OSError" and a traceback (seen under nohup). The stream is pointed
+    # at /dev/null instead; a closed pipe still ends in 141 (raised to main).
+    import errno
+
+    class DeadTerminal:
+        calls = 0
+
+        def flush(self):
+            DeadTerminal.calls += 1
+            if DeadTerminal.calls == 1:
+                raise OSError(errno.EIO, "Input/output error")
+
+    silenced = []
+    monkeypatch.setattr(sys, "stdout", DeadTerminal())
+    monkeypatch.setattr(cli, "_silence", silenced.extend)
+    cli._flush_standard_streams()
+    assert silenced == [1] and DeadTerminal.calls == 2

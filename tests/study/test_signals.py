@@ -44,6 +44,20 @@ RUN_SENTENCE = "finished cases are kept; rerun the same command to resume."
 the run's record, once written, is closed as interrupted (checked below)."""
 
 
+@pytest.fixture(autouse=True)
+def _sighup_as_a_terminal_gives_it():
+    """SIGHUP at its default for each test (a test runner under ``nohup`` inherits it
+    ignored, which hipstudy rightly leaves ignored), put back afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGHUP, before)
+
+
 def _alive_in_group(pgid: int, field: int = 2) -> list[int]:
     """Processes of group ``pgid`` (``field=3``: of session ``pgid``) still running (an
     exited one not yet reaped by init, a zombie, has ended)."""
@@ -124,6 +138,10 @@ def _hang_up_mid_study(line: str, store: Path, cwd: Path) -> tuple[int, int, flo
     pid, terminal = pty.fork()
     if pid == 0:  # the child: a login-less interactive shell on the new terminal
         try:
+            # As a terminal emulator starts it: a test runner started under nohup (or as a
+            # background job) passes SIGHUP (SIGINT) ignored, which a shell cannot undo.
+            signal.signal(signal.SIGHUP, signal.SIG_DFL)
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
             os.chdir(cwd)
             os.execvpe("bash", ["bash", "--norc", "--noprofile", "-i"], hipstudy_env())
         finally:

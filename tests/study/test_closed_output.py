@@ -18,8 +18,11 @@ from hipstudy import cli
 from hipstudy.study.query import open_study
 from tests.study.conftest import hipstudy_env
 
-BUFFERING = pytest.mark.parametrize("unbuffered", [False, True],
-                                    ids=["buffered", "unbuffered"])
+BUFFERING = pytest.mark.parametrize("unbuffered", [
+    False,
+    # The same with PYTHONUNBUFFERED=1: ~3-10 s a test, CI runs them with make test-slow.
+    pytest.param(True, marks=pytest.mark.slow),
+], ids=["buffered", "unbuffered"])
 
 
 def _into_a_closed_pipe(args: list[str], cwd, unbuffered: bool,

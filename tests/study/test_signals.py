@@ -161,6 +161,7 @@ def _hang_up_mid_study(line: str, store: Path, cwd: Path) -> tuple[int, int, flo
     return pid, os.waitstatus_to_exitcode(status), hung_up_at
 
 
+@pytest.mark.slow  # ~25 s; the handler's in-process tests below run in the default suite
 @pytest.mark.skipif(not sys.platform.startswith("linux") or not shutil.which("bash"),
                     reason="reads sessions from /proc; types into bash")
 def test_a_study_whose_terminal_hangs_up_closes_its_record_and_resumes(tmp_path):

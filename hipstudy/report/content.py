@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from hipstudy.config.identity import NON_PHYSICS_KEYS
 from hipstudy.report.data import N_TABLE_PEAKS, format_value
 from hipstudy.variables import RESULT_COLUMNS, VARIABLES
 
@@ -238,9 +239,32 @@ def provenance(ds: xr.Dataset) -> dict[str, str]:
 
 
 def study_description(ds: xr.Dataset) -> str:
-    """The study's own description (from its study file), or ``""``."""
+    """The study's own description (from its study file), or ``""``, followed by what was
+    set outside the file: the command line wins over the file (``--study demo
+    implant.cup_radius_mm=20`` runs 20 mm only), so "Cup radius 25/16 mm" alone would
+    describe cases the store does not hold."""
     study = ds.attrs.get("study")
-    return str(study.get("description", "")) if isinstance(study, dict) else ""
+    if not isinstance(study, dict):
+        return ""
+    description = str(study.get("description") or "")
+    changed = overrides_outside_study_file(study)
+    if not changed:
+        return description
+    given = f"Set outside the study file, and winning over it: {', '.join(changed)}."
+    return f"{description.rstrip()} {given}" if description else given
+
+
+def overrides_outside_study_file(study: dict) -> list[str]:
+    """The physics overrides of a stored study that its file did not give: the command
+    line's (sweeps as typed) and the environment's (``HIPSTUDY_DURATION_S``), without the
+    execution keys (``study.*``, ``cluster.*``, ``hydra.*``) that change no result."""
+    from_file = {str(o) for o in study.get("overrides") or ()}
+    from_file |= {f"{k}={v}" for k, v in (study.get("grid") or {}).items()}
+    given = [str(o) for o in study.get("command_overrides") or ()]
+    given += [str(o) for o in study.get("fixed_overrides") or ()
+              if str(o) not in from_file and str(o) not in given]
+    return [o for o in given
+            if o.split("=", 1)[0].lstrip("+~").split(".", 1)[0] not in NON_PHYSICS_KEYS]
 
 
 @dataclass

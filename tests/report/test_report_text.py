@@ -51,3 +51,50 @@ def test_summary_csv_holds_counts_as_integers_and_lists_as_numbers():
                           "section_x_um": [[5.0098, 5.0101], []]})
     text = csv_table(table).to_csv(index=False)
     assert text == "status,n_impacts,section_x_um\nok,1,5.0098;5.0101\nfailed,,\n"
+
+
+def _stored(study: dict):
+    import xarray as xr
+
+    return xr.Dataset(attrs={"study": study})
+
+
+DEMO = {"name": "demo", "description": "Cup radius 25/16 mm x dry/low friction.",
+        "overrides": ["solver.duration_s=0.2"],
+        "grid": {"implant.cup_radius_mm": "25,16", "friction": "dry,low"}}
+
+
+def test_the_description_says_what_the_command_line_changed():
+    # `--study demo implant.cup_radius_mm=20` holds 20 mm only (the command line wins), so
+    # the file's "25/16 mm" alone described cases the store does not have. Execution keys
+    # (store, cluster) change no result and are not listed.
+    from hipstudy.report.content import study_description
+
+    ds = _stored({**DEMO, "command_overrides": ["implant.cup_radius_mm=20", "cluster.n_workers=1",
+                                                "study.store=demo_20.zarr"],
+                  "fixed_overrides": ["study.name=demo", "solver.duration_s=0.2",
+                                      "implant.cup_radius_mm=20", "cluster.n_workers=1",
+                                      "study.store=demo_20.zarr"]})
+    assert study_description(ds) == ("Cup radius 25/16 mm x dry/low friction. Set outside "
+                                     "the study file, and winning over it: "
+                                     "implant.cup_radius_mm=20.")
+
+
+def test_the_description_names_a_duration_from_the_environment():
+    # HIPSTUDY_DURATION_S (hipstudy.study.plan.DURATION_ENV) lands among the fixed overrides
+    # and shortens every case: the file's "first 0.2 s" would be wrong.
+    from hipstudy.report.content import study_description
+
+    ds = _stored({**DEMO, "command_overrides": [],
+                  "fixed_overrides": ["study.name=demo", "solver.duration_s=0.2",
+                                      "solver.duration_s=0.01"]})
+    assert study_description(ds).endswith("winning over it: solver.duration_s=0.01.")
+
+
+def test_a_study_run_as_its_file_says_keeps_its_description():
+    from hipstudy.report.content import study_description
+
+    ds = _stored({**DEMO, "command_overrides": ["study.store=x.zarr", "cluster=local"],
+                  "fixed_overrides": ["study.name=demo", "solver.duration_s=0.2",
+                                      "study.store=x.zarr", "cluster=local"]})
+    assert study_description(ds) == DEMO["description"]

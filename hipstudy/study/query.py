@@ -508,10 +508,31 @@ def matching(frame: pd.DataFrame, where: str, option: str) -> pd.Index:
     check_filter(where, [str(c) for c in scalars.columns], option)
     try:
         return scalars.query(where, engine="python").index
+    except TypeError:
+        raise StoreError(f"{option} {where!r} is not a valid selection: it compares values of "
+                         f"different kinds ({_kinds(scalars, where)}); a number is written "
+                         "bare (cup_radius_mm > 20), a text quoted (friction == 'dry')."
+                         ) from None
     except Exception as exc:  # noqa: BLE001 - pandas raises many kinds for a bad expression
         known = ", ".join(scalars.columns)
         raise StoreError(f"{option} {where!r} is not a valid selection "
                          f"({type(exc).__name__}: {exc}); columns are {known}.") from None
+
+
+def _kinds(frame: pd.DataFrame, where: str) -> str:
+    """What the columns that ``where`` names hold, each with a value of its own:
+    ``cup_radius_mm holds numbers, e.g. 25.0; status holds text, e.g. 'ok'``."""
+    names = dict.fromkeys(node.id for node in ast.walk(ast.parse(where.strip(), mode="eval"))
+                          if isinstance(node, ast.Name) and node.id in frame.columns)
+    parts = []
+    for name in names:
+        column = frame[name]
+        kind = ("true/false" if pd.api.types.is_bool_dtype(column) else "numbers"
+                if pd.api.types.is_numeric_dtype(column) else "text")
+        values = column.dropna().tolist()
+        example = f", e.g. {values[0]!r}" if values else ""
+        parts.append(f"{name} holds {kind}{example}")
+    return "; ".join(parts)
 
 
 def status_counts(ds: xr.Dataset) -> dict[str, int]:

@@ -68,6 +68,12 @@ def test_a_huge_filter_is_refused_as_a_filter(where: str) -> None:
     # Python reports offset 0 for an expression cut short; it said "at column 0".
     ("cup_radius_mm >", "(syntax error at its end)"),
     ("(friction == 'dry'", "(syntax error at column 1: '(' was never closed)"),
+    # A number compared with text showed pandas' "Invalid comparison between
+    # dtype=float64 and str"; the columns named say what they hold.
+    ("cup_radius_mm > '20'", "it compares values of different kinds (cup_radius_mm holds "
+     "numbers, e.g. 25.0); a number is written bare"),
+    ("friction > 1 and cup_radius_mm > 0", "(friction holds text, e.g. 'dry'; cup_radius_mm "
+     "holds numbers, e.g. 25.0)"),
 ])
 def test_a_filter_mistake_gets_a_hint(where: str, said: str) -> None:
     with pytest.raises(StoreError) as info:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import os
 import select
 import shlex
@@ -137,45 +136,7 @@ def _print_configs(plan: object, which: str) -> None:
             more = "" if which == "all" else " (--cfg all prints every case)"
             print(f"{'---' + chr(10) if number > 1 else ''}# case {number} of "
                   f"{len(plan.cases)}: {labels}{more}")
-        print(_with_store(case.config_yaml, str(plan.store)), end="")
-
-
-def _with_store(config_yaml: str, store: str) -> str:
-    """``config_yaml`` with ``study.store`` the store the run writes: a run with overrides
-    and no ``study.store`` of its own writes a store named for them, not the default."""
-    lines = config_yaml.splitlines(keepends=True)
-    in_study = False
-    for i, line in enumerate(lines):
-        if not line.startswith(" "):
-            in_study = line.rstrip() == "study:"
-        elif in_study and line.startswith("  store: "):
-            given = line[len("  store: "):].strip()
-            if _same_store(given, store):
-                continue
-            lines[i] = f"  store: {_yaml_text(store)}  # named for the overrides (default " \
-                f"{given})\n"
-    return "".join(lines)
-
-
-def _same_store(given: str, store: str) -> bool:
-    """True when the YAML value ``given`` names ``store`` (``./x.zarr``, ``x.zarr/`` and
-    ``'x.zarr'`` all name ``x.zarr``)."""
-    import yaml
-
-    from hipstudy.study.objectstore import location
-
-    try:
-        return str(location(str(yaml.safe_load(given)))) == store
-    except Exception:  # noqa: BLE001 - an unreadable value is not the same store
-        return False
-
-
-def _yaml_text(text: str) -> str:
-    """``text`` as a YAML scalar: plain where that reads back the same, else quoted."""
-    import yaml
-
-    plain = ": " not in text and " #" not in text and text[:1] not in "!&*{}[]|>'\"%@`#,?-"
-    return text if plain and yaml.safe_load(text) == text else json.dumps(text)
+        print(case.config_yaml, end="")
 
 
 def _refuse_verbs_as_overrides(overrides: Sequence[str]) -> None:

@@ -352,6 +352,15 @@ def _plan(definition: StudyDefinition, command_overrides: Sequence[str], multiru
         stores.add(facts.store)
         peaks = max(peaks, facts.n_peaks)
     _check_unique(grid, ids)
+    named = physics_overrides(command_overrides)
+    if named and not any(_key(o) in ("study.name", "study.store") for o in command_overrides):
+        # Each distinct ad-hoc run gets its own store (resumed by the same command). The
+        # name is a case override like the study's, so every case's config (printed by
+        # --cfg, kept in the store) names the store the run writes; a name changes no id.
+        name = ad_hoc_name(definition.name, named, grid_digest(grid, ids))
+        grid = Grid((f"study.name='{name}'", *grid.fixed[len(study_name):]), grid.axes)
+        builder = CaseBuilder(grid)
+        stores = {builder.build(grid.case(0))[1].store}
     cases = PlannedCases(builder, ids, rows, peaks)
     # The last case's composed config, as the old planner left it: cluster, name, store.
     cfg = builder.composed_config(grid.case(n - 1))
@@ -366,12 +375,6 @@ def _plan(definition: StudyDefinition, command_overrides: Sequence[str], multiru
         raise ConfigError("cluster.address=???: cluster=address needs the scheduler, e.g. "
                           "cluster.address=tcp://HOST:8786.")
     _check_study_name(str(cfg.study.name))
-    named = physics_overrides(command_overrides)
-    if named and not any(_key(o) in ("study.name", "study.store") for o in command_overrides):
-        # Each distinct ad-hoc run gets its own store (resumed by the same command).
-        name = ad_hoc_name(definition.name, named, grid_digest(grid, ids))
-        OmegaConf.update(cfg, "study.name", name)
-        stores = {str(cfg.study.store)}
     store = stores.pop()
     if str(store).strip() in ("", ".", "None"):
         raise ConfigError(f"study.store={'null' if store in (None, 'None') else store}: give "

@@ -253,8 +253,9 @@ def test_a_bad_value_from_a_study_file_names_the_file(capsys, tmp_path, monkeypa
 @pytest.mark.parametrize("given", ["./x.zarr", "x.zarr/", "x.zarr"])
 def test_cfg_leaves_a_given_store_alone_however_it_is_spelt(capsys, tmp_path, monkeypatch,
                                                             given):
-    # ./x.zarr and x.zarr/ name the store x.zarr: no "named for the overrides" note.
+    # ./x.zarr and x.zarr/ name the store x.zarr; the config keeps the spelling given.
     monkeypatch.chdir(tmp_path)
     code, out, _ = _run(capsys, "run", "--cfg", "job", f"study.store={given}", "friction=low")
     assert code == 0
-    assert out.startswith("# store: x.zarr\n") and "named for the overrides" not in out
+    assert out.startswith("# store: x.zarr\n")
+    assert _documents(out)[0]["study"]["store"] == given

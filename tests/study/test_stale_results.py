@@ -89,6 +89,30 @@ def test_ad_hoc_names_are_file_names() -> None:
     assert name == "default__path=-tmp-a-b-p.csv__cup_radius_mm=16__0123abcd"
 
 
+@pytest.mark.parametrize(("study", "overrides"), [
+    ("default", ["implant.cup_radius_mm=20"]),
+    ("demo", ["implant.cup_radius_mm=20,14"]),
+])
+def test_every_case_config_names_the_ad_hoc_store(study: str, overrides: list[str]) -> None:
+    # The configs kept in the store (and printed by --cfg) said study.name=default and
+    # study.store=results/default.zarr for a run that wrote results/default__...zarr.
+    from omegaconf import OmegaConf
+
+    from hipstudy.study.definition import default_study, load_study
+    from hipstudy.study.plan import plan_study
+
+    definition = default_study() if study == "default" else load_study(study)
+    plan = plan_study(definition, overrides, multirun=True)
+    assert Path(plan.store).name.startswith(f"{study}__cup_radius_mm=20")
+    for case in plan.cases:
+        cfg = OmegaConf.create(case.config_yaml)
+        assert cfg.study.store == str(plan.store)
+        assert cfg.study.name == Path(plan.store).stem
+    # The name is no physics: the ids are those of the same cases in a named store.
+    named = plan_study(definition, [*overrides, "study.name=mine"], multirun=True)
+    assert [c.case_id for c in named.cases] == [c.case_id for c in plan.cases]
+
+
 def test_record_cycles_keeps_the_kept_cycle_at_its_true_time(tmp_path: Path) -> None:
     store = tmp_path / "cycles.zarr"
     done = run_cli(["run", "--no-progress", "cluster.n_workers=1", "gait.period_s=0.01",

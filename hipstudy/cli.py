@@ -645,8 +645,7 @@ def _main(argv: Sequence[str] | None) -> int:
         if isinstance(exc, BrokenPipeError) and (gone := _gone_readers()):
             if args.verb == "run" and not args.cfg and 2 not in gone:
                 print("hipstudy: stdout's reader exited (a closed pipe) before the run's last "
-                      "line; finished cases are kept; rerun the same command to finish (it "
-                      "skips them).", file=sys.stderr)
+                      f"line; {RUN_STOPPED}", file=sys.stderr)
             raise
         if os.environ.get("HIPSTUDY_TRACEBACK"):
             raise

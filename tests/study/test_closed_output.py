@@ -71,8 +71,7 @@ def test_a_run_into_a_closed_pipe_keeps_its_cases_and_says_so(tmp_path, unbuffer
     assert code == cli.EXIT_OUTPUT_CLOSED
     if unbuffered:
         assert err == ("hipstudy: stdout's reader exited (a closed pipe) before the run's last "
-                       "line; finished cases are kept; rerun the same command to finish (it "
-                       "skips them).\n")
+                       "line; finished cases are kept; rerun the same command to resume.\n")
     else:
         assert err == ""
         assert str(open_study(store).status.values) == "ok"  # one case: no grid dimension

@@ -9,9 +9,11 @@ stick_threshold_m_s: null
 lyapunov: true
 lyapunov_interval_s: 0.005
 # Relative local-error tolerance of the tangent vectors in the step-size control (they
-# share the reference's steps; null: solver.rtol). 1e-4 changed lambda_1 by < 1 % from
-# 1e-6 on the friction_map case and costs ~1 % more steps than the plain run.
-lyapunov_rtol: 1.0e-4
+# share the reference's steps; null: solver.rtol). Against a finite-difference monodromy
+# (ln|mu_max| = -3.448 per cycle, friction=low): 1e-4 gave lambda_1 = -3.24 +- 0.19 1/s
+# (the interval misses it), 1e-5 -3.39 +- 0.16, 1e-6 -3.42 +- 0.16. Steps over the plain
+# run: +2 / +12 / +42 % (default case), +12 / +49 / +123 % (friction=low, 10 cycles).
+lyapunov_rtol: 1.0e-5
 # 1: the largest exponent only; up to 4 (the spectrum of x, y, vx, vy; QR renormalisation)
 lyapunov_exponents: 1
 # Not averaged: the first gait cycle when >= 3 cycles are simulated, else this fraction.

@@ -579,7 +579,10 @@ def integrate(case: Case, tableau: Tableau = RKF45,
     lyapunov : LyapunovSettings, optional
         Also integrate the tangent-linear equations on the same steps: Lyapunov exponents
         with a confidence interval and, with a periodic gait, the tangent maps of the last
-        gait cycles (Floquet multipliers). The sampled trajectory is unchanged by it.
+        gait cycles (Floquet multipliers). The tangent vectors' error counts in the step
+        control (``lyapunov.rtol``), so the trajectory takes other steps and differs
+        within the solver's tolerance (default case, 5 cycles: 908,752 accepted steps with
+        ``lyapunov.rtol`` = 1e-4, 890,033 without the tangent vectors).
     section_cycles : int
         Keep the stroboscopic section (x, y, vx, vy at t = nT) of the last this many gait
         cycles, NaN-padded to this length (no section without a gait period).

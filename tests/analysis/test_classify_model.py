@@ -97,6 +97,17 @@ RANDOM_SECTION = _orbit(1, 8, jitter=0.3, seed=4)
 """A section that repeats at no period (30 % scatter)."""
 
 
+def _scattered(tolerances, n_points=8, alternate=False):
+    """FIXED_POINT with period-1 differences of about ``tolerances`` section tolerances in
+    every component, neither contracting nor growing: the integration's noise on a settled
+    orbit (measured up to 11 tolerances with the tangent vectors in the step control).
+    ``alternate``: two points in turn, a period 2 at solver precision."""
+    unit = _tolerance(np.array([FIXED_POINT]))
+    steps = (np.array([0.0, 1.0] * (n_points // 2)) if alternate
+             else np.array([0.0, 1.0, 2.1, 1.2, 0.1, 1.9, 0.6, 1.5])[:n_points])
+    return FIXED_POINT + tolerances * np.outer(steps, unit)
+
+
 def _model(section, lam, half, mu=float("nan"), series=None, n_cycles=None):
     n = n_cycles if n_cycles is not None else (0 if section is None else len(section))
     tol = None if section is None else _tolerance(section)
@@ -184,6 +195,39 @@ RULE_TABLE = [
     (
         "lambda below 0 but the section neither repeats nor contracts",
         lambda: _model(RANDOM_SECTION, -5.0, 0.5),
+        "unresolved",
+        "says the motion settles",
+    ),
+    (
+        "section at the integration's noise, stable orbit",
+        lambda: _model(_scattered(5.0), -25.0, 1.0, 2e-10),
+        "periodic",
+        "periodic, period 1 gait cycle within the integration's noise: the section repeats "
+        "to 9 tolerances (<= 100 with λ₁'s interval below 0 and |μ_max| < 1)",
+    ),
+    (
+        # Section noise that repeats every other cycle read "period 2" (friction_map read
+        # "period 6" and "period 4" on orbits with |mu_max| = 0.034 and 0.041).
+        "section noise that happens to repeat with period 2, stable orbit",
+        lambda: _model(_scattered(5.0, alternate=True), -3.0, 0.1, 0.034),
+        "periodic",
+        "period 1 gait cycle within the integration's noise",
+    ),
+    (
+        "section at the integration's noise, lambda compatible with 0",
+        lambda: _model(_scattered(5.0), -0.5, 1.0, 0.9),
+        "unresolved",
+        "is compatible with 0",
+    ),
+    (
+        "section at the integration's noise, unstable multiplier",
+        lambda: _model(_scattered(5.0), -25.0, 1.0, 1.2),
+        "unresolved",
+        "says the motion settles",
+    ),
+    (
+        "section scattering beyond the noise bound",
+        lambda: _model(_scattered(150.0), -25.0, 1.0, 2e-10),
         "unresolved",
         "says the motion settles",
     ),

@@ -19,6 +19,7 @@ from hipstudy.analysis.classify.periodicity import (
     recurrence_mismatch,
     section_contraction,
     section_period,
+    section_scatter,
     stroboscopic_section,
 )
 from hipstudy.analysis.classify.rules import (
@@ -231,6 +232,7 @@ def gather_model_evidence(section: np.ndarray | None, section_tolerance: np.ndar
             raise ValueError(f"section_tolerance must be > 0 per component, got {tol}.")
         found["section_period"] = section_period(points, tol)
         found["section_contraction"], found["section_offset"] = section_contraction(points, tol)
+        found["section_scatter"] = section_scatter(points, tol)
     evidence = ModelEvidence(
         n_cycles=int(n_cycles),
         forcing_period=period,

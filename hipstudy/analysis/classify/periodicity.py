@@ -213,12 +213,13 @@ def section_tolerance(
 
     The state is (x, y, vx, vy, ...): the first half positions [m], the second half
     velocities [m/s] (an odd extra component, e.g. a stored pre-impact rate, counts as a
-    velocity). ``factor`` = 1: on a contracting orbit the numerical stroboscopic map is
-    itself a contraction, and its points repeat to round-off and step-sequence noise, far
-    below one local-error unit: measured on the hip model 1e-17..5.5e-14 m and
-    6e-15..4e-12 m/s (default and friction_map cases) against 5e-11 m and ~1e-8 m/s at
-    the default tolerances. A looser factor would let irregular motion of sub-nanometre
-    amplitude pass as periodic.
+    velocity). ``factor`` = 1: on a contracting orbit integrated without tangent vectors
+    the numerical stroboscopic map is itself a contraction, and its points repeat to
+    round-off (default case: 2.2e-17 m, 2.9e-13 m/s) against 5e-11 m and ~1e-8 m/s at the
+    default tolerances. With the tangent vectors in the step control each cycle takes
+    other steps, and a settled section scatters by up to ~10 of these tolerances; the
+    model rules read that scatter as noise only on a stable orbit
+    (:data:`~hipstudy.analysis.classify.rules.SECTION_NOISE_TOLERANCES`).
 
     Parameters
     ----------
@@ -268,6 +269,17 @@ def section_period(
         if np.all(np.abs(window[p:] - window[:-p]) <= tol):
             return p
     return 0
+
+
+def section_scatter(section: np.ndarray, tolerance: np.ndarray) -> float:
+    """Largest |s_{n+1,i} - s_{n,i}| / tol_i over every component and every pair of the last
+    :data:`SECTION_WINDOW` points [tolerances]: how far the section is from repeating with
+    period 1; NaN with fewer than 2 points."""
+    s = np.atleast_2d(np.asarray(section, dtype=float))
+    if s.shape[0] < 2:
+        return float("nan")
+    window = s[-SECTION_WINDOW:]
+    return float(np.max(np.abs(np.diff(window, axis=0)) / np.asarray(tolerance, float)))
 
 
 def section_contraction(section: np.ndarray, tolerance: np.ndarray) -> tuple[float, float]:

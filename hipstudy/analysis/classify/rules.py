@@ -34,8 +34,19 @@ fluctuates by O(1 / record length), while chaos that matters separates by more t
 per reference time (the forcing period, else the guarded sampling interval)."""
 TRANSIENT_DECAY = 1e-4
 """Decay a start-up offset needs before the section can repeat: from the order of the
-radial clearance (tens of um) to the section tolerance (~5e-9 m at the default rtol 1e-6,
-atol 1e-12 m and factor 100). Used only to estimate the cycles a one-cycle run lacks."""
+radial clearance (tens of um) to within the noise bound of the section (~5e-9 m: 100
+tolerances at the default rtol 1e-6 and atol 1e-12 m, :data:`SECTION_NOISE_TOLERANCES`).
+Used only to estimate the cycles a one-cycle run lacks."""
+SECTION_NOISE_TOLERANCES = 100.0
+"""Largest period-1 section scatter [section tolerances] read as the integration's noise on
+a stable orbit: where lambda_1's interval is below 0 and |mu_max| < 1 but the section
+does not repeat within one tolerance and does not contract. The tangent vectors' error
+counts in the step control, so each cycle takes other steps and the section scatters by
+the global error, not by round-off: measured at the default tolerances, 0.3-1.2
+tolerances on the default and ``friction=low`` cases and 0.4-11 on five friction_map cases
+that had settled (lambda_1 -2.6 to -51 1/s), against 3e-5 without the tangent vectors. 100
+tolerances are 5e-9 m and 1e-6 m/s at the defaults; a subharmonic or a torus this small
+is below what the solver resolves, and chaos has lambda_1 > 0."""
 DEFAULT_VERDICT_CYCLES = 8
 """Cycles suggested when no exponent says how fast the motion settles: enough for a
 section of period up to 4 to repeat twice."""
@@ -89,6 +100,7 @@ class _SectionFields:
     section_period: int = 0
     section_contraction: float = float("nan")
     section_offset: float = float("nan")
+    section_scatter: float = float("nan")
     floquet_multiplier: float = float("nan")
 
 
@@ -367,6 +379,16 @@ def _cycles_word(n: int) -> str:
     return f"{n} gait cycle" + ("" if n == 1 else "s")
 
 
+def settled_within_noise(e: ModelEvidence, sign: str) -> bool:
+    """True if the section's period-1 scatter is the integration's noise on a stable orbit:
+    at most :data:`SECTION_NOISE_TOLERANCES`, not contracting (a transient), lambda_1's
+    interval below 0, and |mu_max| < 1 where it was computed."""
+    stable = not math.isfinite(e.floquet_multiplier) or e.floquet_multiplier < 1.0
+    return (sign == "negative" and stable and math.isfinite(e.forcing_period)
+            and e.section_scatter <= SECTION_NOISE_TOLERANCES
+            and not math.isfinite(e.section_contraction))
+
+
 def decide_model(evidence: ModelEvidence) -> Classification:
     """Model rules (package docstring, "Rules for a model trajectory"), in order."""
     e = evidence
@@ -382,6 +404,17 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     period_time = (
         e.section_period * e.forcing_period if math.isfinite(e.forcing_period) else float("nan")
     )
+
+    # 0. A stable period-1 orbit whose section scatters by the integration's noise only.
+    if e.section_period != 1 and settled_within_noise(e, sign):
+        return _result(
+            PERIODIC,
+            f"periodic, period 1 gait cycle within the integration's noise: the section "
+            f"repeats to {e.section_scatter:.2g} tolerances (<= {SECTION_NOISE_TOLERANCES:g} "
+            f"with λ₁'s interval below 0 and |μ_max| < 1), |μ_max| = {mu}{stability}, {lam}.",
+            s, e, period=e.forcing_period, period_points=1, period_source="section",
+            section_period=1,
+        )
 
     # 1. The section repeats at solver precision.
     if e.section_period:

@@ -13,7 +13,9 @@ from hipstudy.variables import outputs_of
 
 KIND = {"float64": "f", "int64": "i", "bool": "b", "str": "U"}
 PLANAR_DEFAULT_ID = "dd9a054df53334fc"
-"""The default case's id before the ``model`` group existed (commit 39ad1ee)."""
+"""The default case's id before the ``model`` group existed (commit 39ad1ee), with the
+``analysis.lyapunov_rtol`` of then (1e-4; the default since add5569 is 1e-5)."""
+OLD_DEFAULTS = ["analysis.lyapunov_rtol=1e-4"]
 
 
 @pytest.fixture(scope="module")
@@ -25,9 +27,11 @@ def steep():
 
 
 def test_planar_case_ids_do_not_change_with_the_model_group():
-    assert case_id(compose([])) == PLANAR_DEFAULT_ID
-    assert case_id(compose(["model=planar"])) == PLANAR_DEFAULT_ID
-    assert case_id(compose(["model=spatial"])) != PLANAR_DEFAULT_ID
+    assert case_id(compose(OLD_DEFAULTS)) == PLANAR_DEFAULT_ID
+    assert case_id(compose(["model=planar", *OLD_DEFAULTS])) == PLANAR_DEFAULT_ID
+    assert case_id(compose(["model=spatial", *OLD_DEFAULTS])) != PLANAR_DEFAULT_ID
+    # A default that changes a result changes the id: a store of 1e-4 is not resumed.
+    assert case_id(compose([])) != PLANAR_DEFAULT_ID
 
 
 def test_a_built_case_carries_the_id_of_its_config():
@@ -40,7 +44,7 @@ def test_a_built_case_carries_the_id_of_its_config():
         assert build_case(compose(overrides)).case_id == case_id(compose(overrides))
     spatial = compose(["model=spatial", "implant.inclination_deg=50"])
     assert build_spatial_case(spatial).case_id == case_id(spatial)
-    assert build_case(compose([])).case_id == PLANAR_DEFAULT_ID
+    assert build_case(compose(OLD_DEFAULTS)).case_id == PLANAR_DEFAULT_ID
 
 
 def test_the_config_builds_the_same_case_as_the_phase_1_builder():

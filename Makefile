@@ -63,8 +63,10 @@ paper: $(BIN)/.installed
 	$(BIN)/python reports/paper/findings.py > reports/paper/findings_numbers.md
 
 # Where, if anywhere, the model leaves periodicity (studies/regimes.yaml) and its report.
+# Three of its 3 N cases reach solver.max_steps (recorded failed, exit 1): the report and
+# the numbers still follow; any other exit stops here.
 regimes: $(BIN)/.installed
-	$(BIN)/hipstudy run --study regimes
+	$(BIN)/hipstudy run --study regimes || test $$? -eq 1
 	$(BIN)/hipstudy report results/regimes.zarr --out reports/regimes \
 	    --cases "friction_level_dynamic == 0.3 and clearance_mm == 0.02 and contact_restitution == 0.9"
 	$(BIN)/python reports/paper/findings.py regimes > reports/regimes/findings_numbers.md

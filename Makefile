@@ -68,7 +68,9 @@ paper: $(BIN)/.installed
 regimes: $(BIN)/.installed
 	$(BIN)/hipstudy run --study regimes || test $$? -eq 1
 	$(BIN)/hipstudy report results/regimes.zarr --out reports/regimes \
-	    --cases "friction_level_dynamic == 0.3 and clearance_mm == 0.02 and contact_restitution == 0.9"
+	    --cases "(friction_level_dynamic == 0.3 and clearance_mm == 0.02 and \
+	             contact_restitution == 0.9) or (friction_level_dynamic == 0.1 and \
+	             clearance_mm == 0.02 and swing_load_n == 3 and contact_restitution == 0.9)"
 	$(BIN)/python reports/paper/findings.py regimes > reports/regimes/findings_numbers.md
 
 # The spatial model over cup orientation x microseparation (studies/cup_orientation.yaml,

@@ -123,7 +123,7 @@ def test_a_signalled_study_closes_its_record_and_resumes(tmp_path, signum, code,
     assert stop_s < 20.0
     # One sentence, no traceback from the driver or from either worker (the embedded
     # workers leave both signals to the driver: hipstudy.study.embedded_worker).
-    assert driver.returncode == code
+    assert driver.returncode == code, (killed_at, err)
     assert err == f"hipstudy: {what}; {RUN_SENTENCE}\n"
     assert _wait_until_gone(driver.pid) == []
     _assert_closed_and_resumable(store, tmp_path)

@@ -19,7 +19,12 @@ DURATION_S = 0.05
 """The first 50 ms of the default case: the impact, the load rise and stick-slip."""
 UNTIMED = ("wall_time",)
 """Variables that depend on the machine, not on the computation."""
-DIGEST = "b550c80711fbb262be19b1d69fd3b86c6f992eb909a6dcb4d9ce0b13faa2fa62"
+DIGEST = "83a70700ca7c5a5168cd90aed7f074edecade0a33c04b3b9f6d1448de5eca2a5"
+"""Since add5569 (``analysis.lyapunov_rtol`` 1e-4 -> 1e-5: the tangent vectors' step
+control takes other steps)."""
+DIGEST_BEFORE = ("analysis.lyapunov_rtol=1e-4",
+                 "b550c80711fbb262be19b1d69fd3b86c6f992eb909a6dcb4d9ce0b13faa2fa62")
+"""The default before that change, still bit for bit: nothing else moved."""
 
 
 def dataset_digest(ds: xr.Dataset) -> str:
@@ -43,3 +48,9 @@ def test_default_case_is_bit_identical_to_the_recorded_digest() -> None:
     ds = hipstudy.simulate([f"solver.duration_s={DURATION_S}"])
     assert str(ds["status"].values) == "ok"
     assert dataset_digest(ds) == DIGEST
+
+
+def test_the_former_default_is_bit_identical_to_its_digest() -> None:
+    override, digest = DIGEST_BEFORE
+    ds = hipstudy.simulate([f"solver.duration_s={DURATION_S}", override])
+    assert dataset_digest(ds) == digest

@@ -45,17 +45,24 @@ the run's record, once written, is closed as interrupted (checked below)."""
 
 
 @pytest.fixture(autouse=True)
-def _sighup_as_a_terminal_gives_it():
-    """SIGHUP at its default for each test (a test runner under ``nohup`` inherits it
-    ignored, which hipstudy rightly leaves ignored), put back afterwards."""
+def _signals_as_a_terminal_gives_them():
+    """SIGHUP at its default and SIGINT at Python's for each test, put back afterwards.
+
+    A test runner under ``nohup`` inherits SIGHUP ignored, and one started as a background
+    job (``cmd &`` in a script) SIGINT ignored; the drivers it starts inherit that, and
+    hipstudy rightly leaves an ignored signal ignored. Seen: the SIGINT test's driver ran
+    all 16 cases and exited 0 under ``(nohup pytest ... &)``. A Python handler is SIG_DFL
+    again in a child after exec."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    before = signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    before_hup = signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    before_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGHUP, before)
+        signal.signal(signal.SIGHUP, before_hup)
+        signal.signal(signal.SIGINT, before_int)
 
 
 def _alive_in_group(pgid: int, field: int = 2) -> list[int]:

@@ -10,7 +10,8 @@ statistics, classification) and its ratio; and the time
 of ``classify_series`` on 50 000 samples of the logistic map at r = 4 (its worst case:
 no oversampling halving, the 0-1 test on its 20 000-sample cap).
 
-Usage: ``python benchmarks/analysis.py [--json]``.
+Usage: ``python benchmarks/analysis.py [--json] [--lyapunov-rtol 1e-5,1e-4]``: with a list
+of tangent tolerances, each case is measured at each (rows side by side in one run).
 """
 
 from __future__ import annotations
@@ -97,12 +98,21 @@ def measure_case(overrides: list[str], repeats: int = 3) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("--lyapunov-rtol", default="",
+                        help="comma-separated analysis.lyapunov_rtol values to measure each "
+                             "case at (default: the config's)")
     args = parser.parse_args()
     # One gait cycle per case (the default run simulates 5), so the figures compare with
     # the kernel benchmark's and with earlier ones.
     one_cycle = ["solver.cycles=1", "solver.record_cycles=null"]
-    results = {name: measure_case(one_cycle + ov) for name, ov in
-               {"default (dry)": [], "friction=low": ["friction=low"]}.items()}
+    tolerances = [t for t in args.lyapunov_rtol.split(",") if t] or [None]
+    cases = {"default (dry)": [], "friction=low": ["friction=low"]}
+    results = {}
+    for name, overrides in cases.items():
+        for rtol in tolerances:
+            label = name if rtol is None else f"{name}, {rtol}"
+            extra = [] if rtol is None else [f"analysis.lyapunov_rtol={rtol}"]
+            results[label] = measure_case(one_cycle + overrides + extra)
     x = 4.0 * np.ones(50_000)
     x[0] = 0.3
     for i in range(1, x.size):
@@ -113,13 +123,14 @@ def main() -> None:
     if args.json:
         print(json.dumps(results, indent=2))
         return
-    print(f"{'case':<16}{'sim [s]':>9}{'+λ1 [s]':>9}{'+λ1+M [s]':>10}{'λ1/sim':>8}"
+    width = max(16, *(len(n) + 1 for n in results))
+    print(f"{'case':<{width}}{'sim [s]':>9}{'+λ1 [s]':>9}{'+λ1+M [s]':>10}{'λ1/sim':>8}"
           f"{'λ1+M/sim':>9}{'λ1±CI [1/s]':>16}{'ln|μ|/T':>9}{'twin':>8}"
           f"{'analysis [s]':>13}{'an./sim':>8}")
     for name, r in results.items():
         if isinstance(r, dict):
             ci = f"{r['lyapunov_exponent_per_s']:.1f}±{r['lyapunov_ci_halfwidth_per_s']:.1f}"
-            print(f"{name:<16}{r['simulation_s']:>9.3f}{r['lyapunov_s']:>9.3f}"
+            print(f"{name:<{width}}{r['simulation_s']:>9.3f}{r['lyapunov_s']:>9.3f}"
                   f"{r['lyapunov_floquet_s']:>10.3f}{r['lyapunov_over_simulation']:>8.2f}"
                   f"{r['lyapunov_floquet_over_simulation']:>9.2f}{ci:>16}"
                   f"{r['floquet_exponent_per_s']:>9.1f}{r['twin_exponent_per_s']:>8.1f}"

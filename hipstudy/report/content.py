@@ -12,7 +12,6 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from hipstudy.config.identity import NON_PHYSICS_KEYS
 from hipstudy.report.data import N_TABLE_PEAKS, format_value
 from hipstudy.variables import RESULT_COLUMNS, VARIABLES
 
@@ -256,15 +255,19 @@ def study_description(ds: xr.Dataset) -> str:
 
 def overrides_outside_study_file(study: dict) -> list[str]:
     """The physics overrides of a stored study that its file did not give: the command
-    line's (sweeps as typed) and the environment's (``HIPSTUDY_DURATION_S``), without the
-    execution keys (``study.*``, ``cluster.*``, ``hydra.*``) that change no result."""
+    line's (sweeps as typed) and the environment's (``HIPSTUDY_DURATION_S``, which wins
+    over the command line's ``solver.duration_s``), one per key, the value that won;
+    without the execution keys (``study.*``, ``cluster.*``, ``solver.wall_time_limit_s``,
+    ...) that change no result."""
+    from hipstudy.study.plan import physics_overrides
+
     from_file = {str(o) for o in study.get("overrides") or ()}
     from_file |= {f"{k}={v}" for k, v in (study.get("grid") or {}).items()}
     given = [str(o) for o in study.get("command_overrides") or ()]
     given += [str(o) for o in study.get("fixed_overrides") or ()
               if str(o) not in from_file and str(o) not in given]
-    return [o for o in given
-            if o.split("=", 1)[0].lstrip("+~").split(".", 1)[0] not in NON_PHYSICS_KEYS]
+    last = {o.split("=", 1)[0].lstrip("+~"): o for o in physics_overrides(given)}
+    return list(last.values())
 
 
 @dataclass

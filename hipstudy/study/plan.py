@@ -180,8 +180,9 @@ def _key(override: str) -> str:
 
 def physics_overrides(overrides: Sequence[str]) -> list[str]:
     """The overrides that change what a case computes (not where or how it runs)."""
-    return [o for o in overrides if not any(_key(o) == k or _key(o).startswith(k)
-                                            for k in EXECUTION_KEYS)]
+    return [o for o in overrides
+            if not any(_key(o) == k.rstrip(".") or _key(o).startswith(k)
+                       for k in EXECUTION_KEYS)]
 
 
 def grid_digest(grid: Grid, case_ids: Sequence[str] | np.ndarray) -> str:
@@ -215,7 +216,8 @@ def ad_hoc_name(study: str, overrides: Sequence[str], digest: str) -> str:
     for override in overrides:
         key, _, value = override.partition("=")
         parts.append(f"{key.lstrip('+~').split('.')[-1]}={value}")
-    slug = UNSAFE_NAME_CHARS.sub("-", "__".join(parts))[:MAX_SLUG_CHARS]
+    # ".." is refused in a store name (it reads as a parent directory): gait.path=../w.csv
+    slug = re.sub(r"\.{2,}", ".", UNSAFE_NAME_CHARS.sub("-", "__".join(parts)))[:MAX_SLUG_CHARS]
     return f"{study}__{slug}__{digest}"
 
 
@@ -358,7 +360,8 @@ def _plan(definition: StudyDefinition, command_overrides: Sequence[str], multiru
         # name is a case override like the study's, so every case's config (printed by
         # --cfg, kept in the store) names the store the run writes; a name changes no id.
         name = ad_hoc_name(definition.name, named, grid_digest(grid, ids))
-        grid = Grid((f"study.name='{name}'", *grid.fixed[len(study_name):]), grid.axes)
+        # Last, so that it also wins over a study file's own study.name.
+        grid = Grid((*grid.fixed, f"study.name='{name}'"), grid.axes)
         builder = CaseBuilder(grid)
         stores = {builder.build(grid.case(0))[1].store}
     cases = PlannedCases(builder, ids, rows, peaks)

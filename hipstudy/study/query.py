@@ -508,15 +508,22 @@ def matching(frame: pd.DataFrame, where: str, option: str) -> pd.Index:
     check_filter(where, [str(c) for c in scalars.columns], option)
     try:
         return scalars.query(where, engine="python").index
-    except TypeError:
-        raise StoreError(f"{option} {where!r} is not a valid selection: it compares values of "
-                         f"different kinds ({_kinds(scalars, where)}); a number is written "
-                         "bare (cup_radius_mm > 20), a text quoted (friction == 'dry')."
-                         ) from None
     except Exception as exc:  # noqa: BLE001 - pandas raises many kinds for a bad expression
+        kinds = _kinds(scalars, where) if isinstance(exc, TypeError) and any(
+            text in str(exc) for text in MISMATCH_TEXTS) else ""
+        if kinds:
+            raise StoreError(f"{option} {where!r} is not a valid selection: it compares values "
+                             f"of different kinds ({kinds}); a number is written bare "
+                             "(cup_radius_mm > 20), a text quoted (friction == 'dry')."
+                             ) from None
         known = ", ".join(scalars.columns)
         raise StoreError(f"{option} {where!r} is not a valid selection "
                          f"({type(exc).__name__}: {exc}); columns are {known}.") from None
+
+
+MISMATCH_TEXTS = ("Invalid comparison", "not supported between")
+"""What pandas' and Python's TypeErrors say when a comparison mixes numbers and text (other
+TypeErrors, e.g. ``x in 20``, keep their own message)."""
 
 
 def _kinds(frame: pd.DataFrame, where: str) -> str:

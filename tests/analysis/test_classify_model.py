@@ -206,12 +206,32 @@ RULE_TABLE = [
         "to 9 tolerances (<= 100 with λ₁'s interval below 0 and |μ_max| < 1)",
     ),
     (
-        # Section noise that repeats every other cycle read "period 2" (friction_map read
-        # "period 6" and "period 4" on orbits with |mu_max| = 0.034 and 0.041).
-        "section noise that happens to repeat with period 2, stable orbit",
+        # A period found at solver precision is kept: a small period-2 orbit past a period
+        # doubling is real, even within the noise bound.
+        "a period 2 at solver precision within the noise bound, stable orbit",
         lambda: _model(_scattered(5.0, alternate=True), -3.0, 0.1, 0.034),
         "periodic",
+        "periodic, period 2 gait cycles",
+    ),
+    (
+        # Noise whose last differences fall by chance (one time in ~24) is still noise.
+        "section noise that happens to contract, stable orbit",
+        lambda: _model(_converging(6), -25.0, 1.0, 2e-10),
+        "periodic",
         "period 1 gait cycle within the integration's noise",
+    ),
+    (
+        "section at the integration's noise, no multiplier computed",
+        lambda: _model(_scattered(5.0), -25.0, 1.0),
+        "periodic",
+        "(<= 100 with λ₁'s interval below 0 and |μ_max| not computed)",
+    ),
+    (
+        # Two points are one difference: too little to call noise (rule 0 needs 4).
+        "two section points within the noise bound",
+        lambda: _model(_scattered(5.0, n_points=2), -25.0, 1.0, 2e-10),
+        "unresolved",
+        "says the motion settles",
     ),
     (
         "section at the integration's noise, lambda compatible with 0",

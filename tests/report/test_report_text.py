@@ -89,12 +89,18 @@ def test_the_description_names_a_duration_from_the_environment():
                   "fixed_overrides": ["study.name=demo", "solver.duration_s=0.2",
                                       "solver.duration_s=0.01"]})
     assert study_description(ds).endswith("winning over it: solver.duration_s=0.01.")
+    # ... also over the command line's value of the same key (the later override wins).
+    ds = _stored({**DEMO, "command_overrides": ["solver.duration_s=0.05"],
+                  "fixed_overrides": ["study.name=demo", "solver.duration_s=0.2",
+                                      "solver.duration_s=0.05", "solver.duration_s=0.01"]})
+    assert study_description(ds).endswith("winning over it: solver.duration_s=0.01.")
 
 
 def test_a_study_run_as_its_file_says_keeps_its_description():
     from hipstudy.report.content import study_description
 
-    ds = _stored({**DEMO, "command_overrides": ["study.store=x.zarr", "cluster=local"],
+    ds = _stored({**DEMO, "command_overrides": ["study.store=x.zarr", "cluster=local",
+                                                "solver.wall_time_limit_s=5"],
                   "fixed_overrides": ["study.name=demo", "solver.duration_s=0.2",
                                       "study.store=x.zarr", "cluster=local"]})
     assert study_description(ds) == DEMO["description"]

@@ -74,6 +74,8 @@ def test_a_huge_filter_is_refused_as_a_filter(where: str) -> None:
      "numbers, e.g. 25.0); a number is written bare"),
     ("friction > 1 and cup_radius_mm > 0", "(friction holds text, e.g. 'dry'; cup_radius_mm "
      "holds numbers, e.g. 25.0)"),
+    # Other TypeErrors keep their own words (a list was needed, not a kind).
+    ("cup_radius_mm in 20", "is not a valid selection (TypeError: "),
 ])
 def test_a_filter_mistake_gets_a_hint(where: str, said: str) -> None:
     with pytest.raises(StoreError) as info:

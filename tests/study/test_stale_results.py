@@ -78,6 +78,8 @@ def test_option_labels_and_execution_keys_do_not_change_identity() -> None:
 @pytest.mark.parametrize(("overrides", "named"), [
     (["friction=low", "cluster.n_workers=2", "study.store=x.zarr"], ["friction=low"]),
     (["solver.wall_time_limit_s=3"], []),
+    # A config-group choice of where it runs is no physics either (it named the store).
+    (["cluster=local", "friction=low"], ["friction=low"]),
 ])
 def test_only_physics_overrides_name_a_store(overrides: list[str], named: list[str]) -> None:
     assert physics_overrides(overrides) == named
@@ -87,6 +89,9 @@ def test_ad_hoc_names_are_file_names() -> None:
     name = ad_hoc_name("default", ["gait.path=/tmp/a b/p.csv", "implant.cup_radius_mm=16"],
                        "0123abcd")
     assert name == "default__path=-tmp-a-b-p.csv__cup_radius_mm=16__0123abcd"
+    # ".." would be refused as a store name (a parent directory): collapsed to "."
+    assert ad_hoc_name("default", ["gait.path=../walk.csv"], "0123abcd") == (
+        "default__path=.-walk.csv__0123abcd")
 
 
 @pytest.mark.parametrize(("study", "overrides"), [
@@ -96,6 +101,8 @@ def test_ad_hoc_names_are_file_names() -> None:
 def test_every_case_config_names_the_ad_hoc_store(study: str, overrides: list[str]) -> None:
     # The configs kept in the store (and printed by --cfg) said study.name=default and
     # study.store=results/default.zarr for a run that wrote results/default__...zarr.
+    from dataclasses import replace
+
     from omegaconf import OmegaConf
 
     from hipstudy.study.definition import default_study, load_study
@@ -108,6 +115,11 @@ def test_every_case_config_names_the_ad_hoc_store(study: str, overrides: list[st
         cfg = OmegaConf.create(case.config_yaml)
         assert cfg.study.store == str(plan.store)
         assert cfg.study.name == Path(plan.store).stem
+    # A study file's own study.name does not win over the ad-hoc name (two runs with
+    # other overrides would share its store).
+    named_file = replace(definition, overrides=(*definition.overrides, "study.name=mine"))
+    assert Path(plan_study(named_file, overrides, multirun=True).store).name.startswith(
+        f"{study}__cup_radius_mm=20")
     # The name is no physics: the ids are those of the same cases in a named store.
     named = plan_study(definition, [*overrides, "study.name=mine"], multirun=True)
     assert [c.case_id for c in named.cases] == [c.case_id for c in plan.cases]

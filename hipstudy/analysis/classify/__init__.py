@@ -95,13 +95,13 @@ repeating or converging section nor the first gait cycle of a forced gait, whose
 NaN. There it would decide nothing and mislead: on the default case's periodic orbit the
 last 20 000 guarded samples of ẍ span under two gait cycles and give K = 0.996.
 
-0. Section within the integration's noise of period 1 (its period-1 scatter over the last
-   4 points at most ``SECTION_NOISE_TOLERANCES`` = 100 tolerances, not contracting),
-   lambda_1's interval below 0 and |mu_max| < 1 (or not computed): ``periodic``, "periodic,
-   period 1 gait cycle within the integration's noise: the section repeats to s
-   tolerances ...". The tangent vectors' error counts in the step control, so every cycle
-   takes other steps and a settled section scatters by the global error (measured up to
-   11 tolerances), where rule 1 alone would call it unresolved or read a longer period.
+0. No period at solver precision, but at least 4 section points whose period-1 scatter
+   over the last 4 is at most ``SECTION_NOISE_TOLERANCES`` = 100 tolerances, lambda_1's
+   interval below 0 and |mu_max| < 1 (or not computed): ``periodic``, "periodic, period 1
+   gait cycle within the integration's noise: the section repeats to s tolerances ...".
+   The tangent vectors' error counts in the step control, so every cycle takes other
+   steps and a settled section scatters by the global error (measured up to 11
+   tolerances), where the rules below would call it unresolved.
 1. Section repeats with period p: ``periodic``, "periodic, period p gait cycle(s),
    |mu_max| = ..., lambda_1 = ... +- ... 1/s"; ``unresolved`` if lambda_1 is positive.
 2. Fewer than 2 section points: with a forcing period ``unresolved``, "transient: the

@@ -381,12 +381,15 @@ def _cycles_word(n: int) -> str:
 
 def settled_within_noise(e: ModelEvidence, sign: str) -> bool:
     """True if the section's period-1 scatter is the integration's noise on a stable orbit:
-    at most :data:`SECTION_NOISE_TOLERANCES`, not contracting (a transient), lambda_1's
-    interval below 0, and |mu_max| < 1 where it was computed."""
+    no period at solver precision (a period p found there is kept: a small period-2 orbit
+    past a period doubling is real), at least :data:`SECTION_WINDOW` points, the scatter
+    at most :data:`SECTION_NOISE_TOLERANCES`, lambda_1's interval below 0, and |mu_max| < 1
+    where it was computed. A section that contracts within the bound counts too: noise's
+    last differences fall by chance one time in about 24."""
     stable = not math.isfinite(e.floquet_multiplier) or e.floquet_multiplier < 1.0
     return (sign == "negative" and stable and math.isfinite(e.forcing_period)
-            and e.section_scatter <= SECTION_NOISE_TOLERANCES
-            and not math.isfinite(e.section_contraction))
+            and e.section_period == 0 and e.n_section_points >= SECTION_WINDOW
+            and e.section_scatter <= SECTION_NOISE_TOLERANCES)
 
 
 def decide_model(evidence: ModelEvidence) -> Classification:
@@ -406,12 +409,15 @@ def decide_model(evidence: ModelEvidence) -> Classification:
     )
 
     # 0. A stable period-1 orbit whose section scatters by the integration's noise only.
-    if e.section_period != 1 and settled_within_noise(e, sign):
+    if settled_within_noise(e, sign):
+        multiplier = ("|μ_max| < 1" if math.isfinite(e.floquet_multiplier)
+                      else "|μ_max| not computed")
         return _result(
             PERIODIC,
             f"periodic, period 1 gait cycle within the integration's noise: the section "
             f"repeats to {e.section_scatter:.2g} tolerances (<= {SECTION_NOISE_TOLERANCES:g} "
-            f"with λ₁'s interval below 0 and |μ_max| < 1), |μ_max| = {mu}{stability}, {lam}.",
+            f"with λ₁'s interval below 0 and {multiplier}), |μ_max| = {mu}{stability}, "
+            f"{lam}.",
             s, e, period=e.forcing_period, period_points=1, period_source="section",
             section_period=1,
         )

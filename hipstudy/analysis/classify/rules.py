@@ -40,7 +40,7 @@ Used only to estimate the cycles a one-cycle run lacks."""
 SECTION_NOISE_TOLERANCES = 100.0
 """Largest period-1 section scatter [section tolerances] read as the integration's noise on
 a stable orbit: where lambda_1's interval is below 0 and |mu_max| < 1 but the section
-does not repeat within one tolerance and does not contract. The tangent vectors' error
+does not repeat within one tolerance (:func:`settled_within_noise`). The tangent vectors' error
 counts in the step control, so each cycle takes other steps and the section scatters by
 the global error, not by round-off: measured at the default tolerances, 0.3-1.2
 tolerances on the default and ``friction=low`` cases and 0.4-11 on five friction_map cases

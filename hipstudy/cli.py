@@ -84,7 +84,8 @@ def _format_single(ds: object) -> list[str]:
     if status != "ok":
         # A failed case's results are not results: show why, not NaN fields.
         return lines + [f"error: {ds.error.values.item() or 'no error recorded'}"]
-    rows = [(VARIABLES[name].label, _summary_value(name, value(name)))
+    floor = _squeak_floor_m_s2(ds)
+    rows = [(VARIABLES[name].label, _summary_value(name, value(name), floor))
             for name in SUMMARY_RESULTS if has(name)]
     if has("peak_frequency"):
         freqs = np.asarray(ds.peak_frequency.values, dtype=float)
@@ -115,13 +116,27 @@ def _format_single(ds: object) -> list[str]:
     return lines + [f"{name:<{width}}  {text}" for name, text in rows]
 
 
-def _summary_value(name: str, number: float) -> str:
+def _squeak_floor_m_s2(ds: object) -> float:
+    """The case's ``analysis.squeak_floor_m_s2`` [m/s²]; 0 for a case stored without it."""
+    if "config_yaml" not in ds.variables:
+        return 0.0
+    import yaml
+
+    loaded = yaml.safe_load(str(ds.config_yaml.values.item())) or {}
+    floor = (loaded.get("analysis") or {}).get("squeak_floor_m_s2", 0.0)
+    return float(floor) if isinstance(floor, int | float) else 0.0
+
+
+def _summary_value(name: str, number: float, squeak_floor_m_s2: float = 0.0) -> str:
     """One result of the one-case summary in its display unit, or what its absence means."""
     if name == "max_penetration" and number < 0.0:
         # The largest penetration of a case that never touched is its smallest gap.
         gap = display(name, -number, CLI_FORMAT)
         return f"none: no contact (closest gap {gap})"
     if name == "dominant_frequency" and not np.isfinite(number):
+        if squeak_floor_m_s2 > 0.0:
+            return ("none: no squeak peak in analysis.band_hz above analysis.squeak_floor_m_s2 "
+                    f"({squeak_floor_m_s2:g} m/s² RMS)")
         return "none: no squeak peak found in analysis.band_hz"
     return display(name, number, CLI_FORMAT)
 
@@ -287,8 +302,8 @@ def cmd_query(args: argparse.Namespace) -> int:
 
 def cmd_wav(args: argparse.Namespace) -> int:
     """``hipstudy wav``: the case's vertical head acceleration as a listenable WAV."""
-    from hipstudy.analysis.sound import write_squeak_wav
-    from hipstudy.study.query import open_study, parse_selector
+    from hipstudy.analysis.sound import squeak_audio, write_audio
+    from hipstudy.study.query import grid_dims, open_study, parse_selector
 
     if os.path.isdir(args.out):
         raise StoreError(f"--out {args.out}: is a directory; give a file name, e.g. "
@@ -307,7 +322,11 @@ def cmd_wav(args: argparse.Namespace) -> int:
         raise StoreError(f"--out {args.out}: {parent} is a file, not a directory; give a file "
                          "name in a directory.")
     ds = open_study(args.store)
-    case = ds.isel(parse_selector(ds, args.case))
+    if args.case is None and grid_dims(ds):
+        raise StoreError(f"--case is needed: {args.store} holds {ds.case_id.size} cases; give "
+                         f"{', '.join(d + '=VALUE' for d in grid_dims(ds))} or a case id "
+                         f"(hipstudy query {args.store}).")
+    case = ds.isel(parse_selector(ds, args.case)) if args.case is not None else ds
     if case.status.values.item() != "ok":
         raise StoreError(f"--case {args.case}: the case is {case.status.values.item()}, "
                          "there is no squeak to write.")
@@ -322,9 +341,17 @@ def cmd_wav(args: argparse.Namespace) -> int:
     cfg = OmegaConf.create(str(case.config_yaml.values.item()))
     band = tuple(float(b) for b in cfg.analysis.band_hz)
     rate_hz = float(ds.attrs["layout"]["sample_rate_hz"])
-    path = write_squeak_wav(ay, rate_hz, args.out, band_hz=band, min_duration_s=WAV_MIN_S)
+    audio = squeak_audio(ay, rate_hz, band_hz=band, audio_rate_hz=WAV_RATE_HZ)
+    path = write_audio(audio, WAV_RATE_HZ, args.out, min_duration_s=WAV_MIN_S)
     motion_s = ay.size / rate_hz
     looped = f", looped to at least {WAV_MIN_S:g} s of audio" if motion_s < WAV_MIN_S else ""
+    floor = _squeak_floor_m_s2(case)
+    if floor > 0.0 and not np.isfinite(float(case.dominant_frequency.values)):
+        # Normalised to its own peak, whatever motion there is plays as loud as a squeak.
+        peak = float(np.max(np.abs(audio))) if audio.size else 0.0
+        looped += (f"; no squeak peak above analysis.squeak_floor_m_s2 ({floor:g} m/s² RMS): "
+                   f"normalised to its own peak of {peak:.3g} m/s², the file plays what is "
+                   "left (impacts, broadband motion) as loud as a squeak")
     # Into stdout itself (--out /dev/stdout > a.wav, or | sox ...), the line would be
     # written after the audio, into the file or the pipe: it goes to stderr then.
     print(f"{path}: vertical head acceleration, band {band[0]:g}-{band[1]:g} Hz, "
@@ -345,6 +372,8 @@ def _is_stdout(path: str) -> bool:
 WAV_MIN_S = 3.0
 """Shortest audio ``hipstudy wav`` writes [s]: shorter motion is looped (a 0.2 s case is
 too short to hear as a tone)."""
+WAV_RATE_HZ = 44100
+"""Audio rate of ``hipstudy wav`` [Hz]."""
 OTHER_AUDIO_SUFFIXES = (".mp3", ".ogg", ".oga", ".opus", ".flac", ".m4a", ".aac", ".aif",
                         ".aiff", ".wma")
 """Names of other audio formats, refused for ``hipstudy wav --out`` (it would write WAV
@@ -529,8 +558,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     wav = verbs.add_parser("wav", help="write a case's squeak as a WAV file")
     wav.add_argument("store")
-    wav.add_argument("--case", required=True, metavar="SELECTOR",
-                     help="dim=value,dim=value (every grid dim) or the case id")
+    wav.add_argument("--case", metavar="SELECTOR",
+                     help="dim=value,dim=value (every grid dim) or the case id; optional "
+                          "for a one-case store")
     wav.add_argument("--out", required=True, metavar="FILE.wav")
     wav.set_defaults(handler=cmd_wav)
 

@@ -2,6 +2,13 @@
 band_hz: [300.0, 10000.0]
 n_peaks: 5
 prominence_db: 10.0
+# Smallest RMS amplitude of a squeak peak [m/s^2] (0: every prominent peak). Prominence is
+# relative: without a floor, frictionless walking reports its numerical noise as squeaks
+# (2e-4 m/s^2 at 5.9 kHz, or a 2.7e-6 m/s^2 comb when the tangent equations set the steps).
+# A 1e-3 m/s^2 tone is inaudible up to 3.3 kHz even radiated as a plane wave at the ear
+# (2 pi f x 20 uPa / 413 Pa s/m). The weakest real line in reports/ is 1.4e-3 m/s^2
+# (mu_d 1e-4, 0.02 mm: the friction map); the dry squeak is 152 m/s^2.
+squeak_floor_m_s2: 1.0e-3
 # null: the friction regularisation velocity
 stick_threshold_m_s: null
 # Lyapunov exponents from the tangent-linear equations, integrated in the kernel on the

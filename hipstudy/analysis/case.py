@@ -138,6 +138,7 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig) -> xr.Dataset:
     rate_hz = float(cfg.solver.sample_rate_hz)
     n_peaks = int(an.n_peaks)
     band = (float(an.band_hz[0]), float(an.band_hz[1]))
+    floor = float(an.squeak_floor_m_s2)
     penetration = ds["penetration"].values[valid]
     in_contact = ds["in_contact"].values[valid]
     threshold = an.stick_threshold_m_s or cfg.friction.regularization_velocity_m_s
@@ -151,7 +152,8 @@ def analyse_case(ds: xr.Dataset, cfg: DictConfig) -> xr.Dataset:
     enough = times.size >= 64
     spectra = [
         squeak_spectrum(ds[name].values[valid], sample_rate_hz=rate_hz, band_hz=band,
-                        n_peaks=n_peaks, prominence_db=float(an.prominence_db))
+                        n_peaks=n_peaks, prominence_db=float(an.prominence_db),
+                        min_amplitude=floor)
         for name in (("ax", "ay", "az") if spatial else ("ax", "ay"))
     ] if enough else []
     freqs, amps = merge_peaks(spectra, n_peaks) if spectra else (np.full(n_peaks, np.nan),) * 2

@@ -48,6 +48,9 @@ class SqueakSpectrum:
         at the refined peak, so a tone ``A sin(2 pi f t)`` reads ``A / sqrt(2)``.
     dominant_frequency_hz : float
         Frequency of the strongest peak [Hz]; NaN if no peak was found.
+    enbw_hz : float
+        Equivalent noise bandwidth of the segment's window [Hz]: a tone of RMS amplitude
+        ``A`` centred on a bin reads ``A**2 / enbw_hz`` in ``psd``.
     """
 
     frequencies_hz: np.ndarray
@@ -55,6 +58,7 @@ class SqueakSpectrum:
     peak_frequencies_hz: np.ndarray
     peak_amplitudes: np.ndarray
     dominant_frequency_hz: float
+    enbw_hz: float = float("nan")
 
 
 def resample_uniform(
@@ -185,6 +189,11 @@ def welch_psd(
     return sp_fft.rfftfreq(nperseg, 1.0 / rate_hz), psd
 
 
+def _enbw_hz(window: np.ndarray, rate_hz: float) -> float:
+    """Equivalent noise bandwidth [Hz] of a window: power spectrum = PSD x this."""
+    return float(rate_hz * np.sum(window**2) / np.sum(window) ** 2)
+
+
 def _refine_hann_peaks(
     freqs: np.ndarray, psd: np.ndarray, bins: np.ndarray, window: np.ndarray, rate_hz: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -204,8 +213,7 @@ def _refine_hann_peaks(
     ratio = np.maximum(left, right) / np.where(centre > 0, centre, 1.0)
     delta = side * np.clip((2.0 * ratio - 1.0) / (1.0 + ratio), 0.0, 0.5)
     df = freqs[1] - freqs[0]
-    # Power spectrum = PSD x equivalent noise bandwidth of the window [Hz].
-    enbw_hz = rate_hz * np.sum(window**2) / np.sum(window) ** 2
+    enbw_hz = _enbw_hz(window, rate_hz)
     scalloping = np.sinc(delta) / (1.0 - delta**2)
     amplitude = centre * np.sqrt(enbw_hz) / scalloping
     return freqs[bins] + delta * df, amplitude
@@ -220,6 +228,7 @@ def squeak_spectrum(
     prominence_db: float = 10.0,
     method: str = "welch",
     segment_s: float | None = None,
+    min_amplitude: float = 0.0,
 ) -> SqueakSpectrum:
     """Spectrum of a series and its ``n_peaks`` most prominent peaks inside ``band_hz``.
 
@@ -231,7 +240,10 @@ def squeak_spectrum(
     prominence of at least ``prominence_db`` [dB] (``scipy.signal.find_peaks``). Each
     peak's frequency and amplitude are refined between bins from the peak bin and its
     larger neighbour with the Hann window's exact main-lobe shape (the closed-form
-    counterpart of a parabola on the log-PSD, without its bias).
+    counterpart of a parabola on the log-PSD, without its bias). Peaks whose RMS amplitude
+    is below ``min_amplitude`` are not reported: prominence is relative, so without a
+    floor a line of micrometres per second squared stands out of a quiet spectrum as well
+    as a squeak does out of a loud one.
 
     Parameters
     ----------
@@ -252,12 +264,15 @@ def squeak_spectrum(
         Spectral estimator.
     segment_s : float, optional
         Welch segment length [s]; ignored by ``"fft"``.
+    min_amplitude : float
+        Smallest RMS amplitude [unit] of a reported peak (default 0: every prominent peak).
 
     Returns
     -------
     SqueakSpectrum
         Spectrum, peaks and dominant frequency. A zero or constant signal has no peaks
-        and a NaN dominant frequency.
+        and a NaN dominant frequency, nor has one whose peaks are all below
+        ``min_amplitude``.
 
     Examples
     --------
@@ -279,8 +294,9 @@ def squeak_spectrum(
     freqs, psd = welch_psd(x, rate_hz, window, noverlap=nperseg // 2)
     peak_f = np.full(n_peaks, np.nan)
     peak_a = np.full(n_peaks, np.nan)
+    enbw_hz = _enbw_hz(window, rate_hz)
     if _is_silent(x):
-        return SqueakSpectrum(freqs, psd, peak_f, peak_a, float("nan"))
+        return SqueakSpectrum(freqs, psd, peak_f, peak_a, float("nan"), enbw_hz)
 
     # Bins more than 120 dB below the strongest are rounding noise, not spectral structure:
     # clipping them flat gives their wiggles no prominence.
@@ -288,17 +304,19 @@ def squeak_spectrum(
     db = 10.0 * np.log10(np.maximum(psd, floor))
     in_band = np.flatnonzero((freqs >= band_hz[0]) & (freqs <= band_hz[1]))
     if in_band.size < 3:
-        return SqueakSpectrum(freqs, psd, peak_f, peak_a, float("nan"))
+        return SqueakSpectrum(freqs, psd, peak_f, peak_a, float("nan"), enbw_hz)
     lo, hi = in_band[0], in_band[-1] + 1
     found, _ = signal.find_peaks(db[lo:hi], prominence=prominence_db)
     found = found + lo
     found = found[(found > 0) & (found < freqs.size - 1)]
     refined_f, amplitude = _refine_hann_peaks(freqs, psd, found, window, rate_hz)
+    loud = amplitude >= min_amplitude
+    refined_f, amplitude = refined_f[loud], amplitude[loud]
     order = np.argsort(-amplitude, kind="stable")[:n_peaks]
     peak_f[: order.size] = refined_f[order]
     peak_a[: order.size] = amplitude[order]
     dominant = float(peak_f[0]) if order.size else float("nan")
-    return SqueakSpectrum(freqs, psd, peak_f, peak_a, dominant)
+    return SqueakSpectrum(freqs, psd, peak_f, peak_a, dominant, enbw_hz)
 
 
 def squeak_spectrogram(

@@ -20,6 +20,10 @@ PLANAR_MODEL = {"name": "planar"}
 """The ``model`` group of a planar case: left out of its identity, so planar cases keep the
 ids they had before the spatial model existed (a spatial case's ``model`` and its keys
 count)."""
+LATER_KEYS = ((("analysis", "squeak_floor_m_s2"), 0.0),)
+"""Keys added after stores existed, with the value that computes what was computed before
+them: at that value a key is left out of the identity, so those stores' cases keep their
+ids (``analysis.squeak_floor_m_s2=0`` reports every prominent peak, as before the floor)."""
 INPUT_FILE_KEYS = (("gait", "path"),)
 """Keys naming input files: their contents (SHA-256 of the bytes) are part of the identity,
 so an edited file is a new case even when its path is the same."""
@@ -70,6 +74,10 @@ def canonical_container(resolved: dict,
             data[group] = {k: v for k, v in section.items() if k != key}
     if data.get("model") == PLANAR_MODEL:
         data.pop("model")
+    for (group, key), former in LATER_KEYS:
+        section = data.get(group)
+        if isinstance(section, dict) and section.get(key, former) == former:
+            data[group] = {k: v for k, v in section.items() if k != key}
     for group, key in INPUT_FILE_KEYS:
         section = data.get(group)
         if isinstance(section, dict) and isinstance(section.get(key), str):

@@ -131,6 +131,7 @@ RULES = (
     Rule("gravity_m_s2", -1000.0, 1000.0),
     Rule("analysis.n_peaks", 1, 50, integer=True),
     Rule("analysis.prominence_db", 0.0, 300.0),
+    Rule("analysis.squeak_floor_m_s2", 0.0, 1e6),
     Rule("analysis.stick_threshold_m_s", 0.0, MAX_SLIDING_SCALE_M_S, open_low=True,
          nullable=True),
     Rule("analysis.lyapunov_interval_s", *LYAPUNOV_INTERVAL_S),

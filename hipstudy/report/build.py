@@ -43,6 +43,7 @@ from hipstudy.report.content import (
 )
 from hipstudy.report.data import (
     MISSING,
+    case_config,
     case_dataset,
     case_geometry,
     case_label,
@@ -182,14 +183,17 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
     (written later, on the report's shared scale)."""
     label = case_label(row, section.axes)
     slug = _slug(f"{prefix}{label}")
+    case = case_dataset(ds, row, section.axes)
     if row["status"] != "ok":
         summary = f"status {row['status']}: {row['error'] or 'no error recorded'}"
     else:
         squeak = row["dominant_frequency_hz"]
-        squeak_text = f"{squeak:.0f} Hz" if np.isfinite(squeak) else "none in the band"
+        floor = case_config(case).get("analysis.squeak_floor_m_s2", 0.0)
+        squeak_text = (f"{squeak:.0f} Hz" if np.isfinite(squeak) else
+                       f"none in the band above {floor:g} m/s² RMS" if floor else
+                       "none in the band")
         summary = (f"status ok, response class {row['response_class']}, dominant squeak "
                    f"{squeak_text}, max penetration {row['max_penetration_um']:.3g} µm")
-    case = case_dataset(ds, row, section.axes)
     if "ay" not in case:
         return CasePanel(label=prefix + label, summary=summary, figure=None, audio=None,
                          note="No time series in this store (study.time_series=none): its "

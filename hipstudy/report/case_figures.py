@@ -15,7 +15,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from hipstudy.analysis.portraits import phase_portraits, trajectory_in_clearance
-from hipstudy.analysis.spectrum import DEFAULT_BAND_HZ, squeak_spectrogram, squeak_spectrum
+from hipstudy.analysis.spectrum import (
+    DEFAULT_BAND_HZ,
+    DYNAMIC_RANGE,
+    squeak_spectrogram,
+    squeak_spectrum,
+)
 from hipstudy.analysis.stickslip import stick_intervals
 from hipstudy.config.units import M_TO_MM
 from hipstudy.report.data import CaseGeometry
@@ -86,17 +91,35 @@ def draw_trajectory(ax: Axes, case: xr.Dataset, geometry: CaseGeometry) -> None:
     inset.tick_params(labelsize=6)
 
 
-def draw_spectrum(ax: Axes, case: xr.Dataset, band_hz: tuple[float, float] = DEFAULT_BAND_HZ
-                  ) -> None:
-    """Welch PSD of ẍ and ÿ with the case's stored squeak peaks marked."""
+def draw_spectrum(ax: Axes, case: xr.Dataset, band_hz: tuple[float, float] = DEFAULT_BAND_HZ,
+                  floor_m_s2: float = 0.0) -> None:
+    """Welch PSD of ẍ and ÿ with the case's stored squeak peaks marked.
+
+    A positive ``floor_m_s2`` (``analysis.squeak_floor_m_s2``) is drawn as the PSD peak of
+    a tone of that RMS amplitude: lines below it are not squeak peaks.
+    """
     rate = sample_rate_hz(case)
+    curves = []
     for name, label, colour in (("ax", "horizontal ẍ", OKABE_ITO[0]),
                                 ("ay", "vertical ÿ", OKABE_ITO[1])):
         spectrum = squeak_spectrum(_series(case, name), sample_rate_hz=rate, band_hz=band_hz)
         keep = (spectrum.frequencies_hz >= band_hz[0]) & (spectrum.frequencies_hz <= band_hz[1])
-        psd = np.maximum(spectrum.psd[keep], np.finfo(float).tiny)
-        ax.plot(spectrum.frequencies_hz[keep], psd, lw=0.8, color=colour, label=label)
+        curves.append((spectrum.frequencies_hz[keep], spectrum.psd[keep], colour, label))
+    floor_psd = floor_m_s2**2 / spectrum.enbw_hz if floor_m_s2 > 0.0 else np.nan
+    # The axis spans the spectrum analysis's dynamic range (and the floor): a component
+    # that is zero to rounding (ẍ of a symmetric case) lies along the bottom instead of
+    # stretching the axis over 300 decades.
+    top = max((float(np.max(c[1])) for c in curves if c[1].size), default=0.0)
+    bottom = np.nanmin([top * DYNAMIC_RANGE, floor_psd / 10.0]) if top > 0 else np.nan
+    for freqs, psd, colour, label in curves:
+        shown = np.maximum(psd, bottom if np.isfinite(bottom) else np.finfo(float).tiny)
+        ax.plot(freqs, shown, lw=0.8, color=colour, label=label)
+    if np.isfinite(floor_psd):
+        ax.axhline(floor_psd, color="0.4", lw=0.8, ls=":",
+                   label=f"squeak floor: a {floor_m_s2:g} m/s² RMS tone")
     log_scale(ax.yaxis)  # plain-text decades: the report draws with text.parse_math off
+    if np.isfinite(bottom):
+        ax.set_ylim(bottom, max(top, floor_psd if np.isfinite(floor_psd) else top) * 10.0)
     peaks = np.asarray(case["peak_frequency"].values, dtype=float) if (
         "peak_frequency" in case.variables) else np.array([])
     peaks = peaks[np.isfinite(peaks)]
@@ -201,7 +224,8 @@ def case_figure(case: xr.Dataset, geometry: CaseGeometry, title: str) -> Figure:
     fig = new_figure(13.0, 11.0)
     grid = fig.add_gridspec(3, 3, height_ratios=[3.2, 1.9, 2.6])
     draw_trajectory(fig.add_subplot(grid[0, 0]), case, geometry)
-    draw_spectrum(fig.add_subplot(grid[0, 1]), case, geometry.band_hz)
+    draw_spectrum(fig.add_subplot(grid[0, 1]), case, geometry.band_hz,
+                  geometry.squeak_floor_m_s2)
     draw_spectrogram(fig.add_subplot(grid[0, 2]), case, geometry, geometry.band_hz)
     draw_stick_slip(fig.add_subplot(grid[1, :]), case, geometry)
     draw_portraits([fig.add_subplot(grid[2, k]) for k in range(3)], case)

@@ -274,6 +274,8 @@ class CaseGeometry:
     """Gait period T [s]."""
     band_hz: tuple[float, float] = DEFAULT_BAND_HZ
     """Audible band of the case's squeak analysis [Hz]."""
+    squeak_floor_m_s2: float = 0.0
+    """Smallest RMS amplitude of a squeak peak [m/s²] (0: none, as before the key)."""
 
 
 def case_config(case: xr.Dataset) -> dict[str, object]:
@@ -314,6 +316,9 @@ def case_geometry(case: xr.Dataset) -> CaseGeometry:
     band = config.get("analysis.band_hz")
     if isinstance(band, list) and len(band) == 2:
         values["band_hz"] = (float(band[0]), float(band[1]))
+    floor = config.get("analysis.squeak_floor_m_s2")
+    if isinstance(floor, int | float) and not isinstance(floor, bool):
+        values["squeak_floor_m_s2"] = float(floor)
     return CaseGeometry(**values)
 
 

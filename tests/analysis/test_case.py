@@ -87,3 +87,22 @@ def test_lyapunov_and_section_variables():
     # but the per-case dims keep the sizes the config fixes (the store needs them).
     assert ds.sizes["cycle"] == 20 and ds.sizes["period"] == 1 and ds.sizes["exponent"] == 4
     assert np.all(np.isnan(ds["section_x"].values)) and np.isnan(ds["floquet_multiplier"].item())
+
+
+def test_frictionless_walking_has_no_squeak_above_the_floor():
+    # Without friction nothing drives the head along the cup: what the spectrum shows in
+    # the band is numerical noise whose lines move with the step sequence (a 0.2 s case:
+    # 8.6 kHz at 7.5e-5 m/s^2 RMS with the tangent equations). Prominence alone calls it a
+    # squeak; the default floor (1e-3 m/s^2 RMS, 13x the loudest line) does not.
+    unfloored = hipstudy.simulate(["friction=none", "solver.duration_s=0.2",
+                                   "analysis.squeak_floor_m_s2=0"])
+    amplitudes = unfloored["peak_amplitude"].values
+    assert np.isfinite(unfloored["dominant_frequency"].item())
+    assert np.nanmax(amplitudes) < 1e-3
+    ds = hipstudy.simulate(["friction=none", "solver.duration_s=0.2"])
+    assert np.isnan(ds["dominant_frequency"].item())
+    assert np.isnan(ds["squeak_amplitude"].item())
+    assert np.all(np.isnan(ds["peak_frequency"].values))
+    assert np.isnan(ds["dominant_frequency_y"].item())
+    # The floor only removes peaks: the rest of the analysis is the same case's.
+    assert ds["max_penetration"].item() == unfloored["max_penetration"].item()

@@ -155,3 +155,24 @@ def test_spectrogram_tracks_a_frequency_change():
     # 0.02 s segments: 50 Hz bins, so the column maxima sit on the tones to one bin.
     assert np.all(np.abs(dominant[times < 0.45] - 2000.0) <= 50.0)
     assert np.all(np.abs(dominant[times > 0.55] - 4000.0) <= 50.0)
+
+
+def test_peaks_below_min_amplitude_are_not_reported_and_enbw_scales_a_tone():
+    t = np.arange(int(RATE_HZ)) / RATE_HZ
+    quiet = 1e-4 * np.sqrt(2) * np.sin(2 * np.pi * 3000.0 * t)  # 1e-4 RMS: below a 1e-3 floor
+    loud = np.sqrt(2) * np.sin(2 * np.pi * 1234.5 * t)  # 1 RMS
+    # Prominence alone keeps a tone of any level out of a silent background: the quiet tone
+    # is a squeak peak until the floor is set, then the spectrum has none.
+    alone = squeak_spectrum(quiet, sample_rate_hz=RATE_HZ)
+    assert alone.dominant_frequency_hz == pytest.approx(3000.0, rel=1e-3)
+    floored = squeak_spectrum(quiet, sample_rate_hz=RATE_HZ, min_amplitude=1e-3)
+    assert np.isnan(floored.dominant_frequency_hz)
+    assert np.all(np.isnan(floored.peak_frequencies_hz))
+    # A floor between the two tones drops only the quiet one (the loud one stays first).
+    both = squeak_spectrum(loud + quiet, sample_rate_hz=RATE_HZ, min_amplitude=1e-3)
+    found = both.peak_frequencies_hz[np.isfinite(both.peak_frequencies_hz)]
+    assert found == pytest.approx([1234.5], rel=1e-3)
+    # enbw_hz: a tone of RMS A centred on a bin peaks at A^2 / enbw in the PSD. 3000 Hz is
+    # bin 300 of the 10 Hz Welch grid; Hann's ENBW is 1.5 bins (15 Hz), to rounding.
+    assert alone.enbw_hz == pytest.approx(15.0, rel=1e-3)
+    assert np.max(alone.psd) == pytest.approx(1e-8 / alone.enbw_hz, rel=1e-6)

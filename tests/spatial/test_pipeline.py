@@ -14,8 +14,9 @@ from hipstudy.variables import outputs_of
 KIND = {"float64": "f", "int64": "i", "bool": "b", "str": "U"}
 PLANAR_DEFAULT_ID = "dd9a054df53334fc"
 """The default case's id before the ``model`` group existed (commit 39ad1ee), with the
-``analysis.lyapunov_rtol`` of then (1e-4; the default since add5569 is 1e-5)."""
-OLD_DEFAULTS = ["analysis.lyapunov_rtol=1e-4"]
+``analysis.lyapunov_rtol`` of then (1e-4; the default since add5569 is 1e-5) and no squeak
+floor (``analysis.squeak_floor_m_s2``, added later: at 0 it is left out of the id)."""
+OLD_DEFAULTS = ["analysis.lyapunov_rtol=1e-4", "analysis.squeak_floor_m_s2=0"]
 
 
 @pytest.fixture(scope="module")
@@ -30,8 +31,10 @@ def test_planar_case_ids_do_not_change_with_the_model_group():
     assert case_id(compose(OLD_DEFAULTS)) == PLANAR_DEFAULT_ID
     assert case_id(compose(["model=planar", *OLD_DEFAULTS])) == PLANAR_DEFAULT_ID
     assert case_id(compose(["model=spatial", *OLD_DEFAULTS])) != PLANAR_DEFAULT_ID
-    # A default that changes a result changes the id: a store of 1e-4 is not resumed.
+    # A default that changes a result changes the id: a store of 1e-4 is not resumed, nor
+    # one without a squeak floor.
     assert case_id(compose([])) != PLANAR_DEFAULT_ID
+    assert case_id(compose(OLD_DEFAULTS[:1])) != PLANAR_DEFAULT_ID
 
 
 def test_a_built_case_carries_the_id_of_its_config():

@@ -54,9 +54,17 @@ def test_wav_of_one_case(grid_store, tmp_path):
     # write_squeak_wav loops to >= 3 s at 44.1 kHz, normalised to 0.9 of full scale.
     assert rate == 44100 and pcm.size >= 3 * 44100
     assert np.max(np.abs(pcm)) == pytest.approx(0.9 * 32767, rel=0.01)
-    # The 5 ms case (251 samples at 50 kHz: 5.02 ms) is looped, and the line says so.
-    assert done.stdout == (f"{out}: vertical head acceleration, band 300-10000 Hz, 0.00502 s "
-                           "of motion, looped to at least 3 s of audio\n")
+    # The 5 ms case (251 samples at 50 kHz: 5.02 ms) is looped, and the line says so. Its
+    # spectrum has no squeak peak (one 5 ms segment: the start-up impact's broadband
+    # response), and the line says what the file plays then.
+    line = (f"{out}: vertical head acceleration, band 300-10000 Hz, 0.00502 s of motion, "
+            "looped to at least 3 s of audio")
+    assert done.stdout.startswith(line + "; no squeak peak above analysis.squeak_floor_m_s2")
+    # The low-friction case has one (764 Hz, 8.1e-3 m/s^2 RMS): the plain line.
+    done = run_cli(["wav", str(grid_store), "--case", "cup_radius_mm=25,friction=low",
+                    "--out", str(out)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == line + "\n"
 
 
 def test_wav_refuses_another_audio_formats_name(grid_store, tmp_path):
@@ -141,6 +149,38 @@ def test_the_summary_says_no_contact_instead_of_a_negative_penetration():
     assert _summary_value("max_penetration", 2.14e-6) == "2.14 µm"
     assert _summary_value("dominant_frequency", float("nan")) == (
         "none: no squeak peak found in analysis.band_hz")
+    assert _summary_value("dominant_frequency", float("nan"), 1e-3) == (
+        "none: no squeak peak in analysis.band_hz above analysis.squeak_floor_m_s2 "
+        "(0.001 m/s² RMS)")
+
+
+def test_wav_of_a_case_without_squeak_says_what_the_file_plays(tmp_path):
+    # A frictionless case has no squeak peak above the floor; normalised to its own peak,
+    # its file plays whatever is left as loud as a squeak, and the line says so. A one-case
+    # store needs no --case.
+    store = tmp_path / "none.zarr"
+    done = run_cli(["run", "friction=none", *TINY, f"study.store={store}"], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert ("dominant frequency  none: no squeak peak in analysis.band_hz above "
+            "analysis.squeak_floor_m_s2 (0.001 m/s² RMS)") in done.stdout
+    out = tmp_path / "none.wav"
+    done = run_cli(["wav", str(store), "--out", str(out)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"{out}: vertical head acceleration, band 300-10000 Hz, "
+                                  "0.00502 s of motion, looped to at least 3 s of audio; no "
+                                  "squeak peak above analysis.squeak_floor_m_s2 (0.001 m/s² "
+                                  "RMS): normalised to its own peak of ")
+    assert done.stdout.endswith(" m/s², the file plays what is left (impacts, broadband "
+                                "motion) as loud as a squeak\n")
+    rate, pcm = wavfile.read(out)
+    assert rate == 44100 and np.max(np.abs(pcm)) == pytest.approx(0.9 * 32767, rel=0.01)
+
+
+def test_wav_of_a_grid_store_needs_its_case(grid_store, tmp_path):
+    message = _bad(tmp_path, ["wav", str(grid_store), "--out", "a.wav"])
+    assert message == (f"hipstudy: error: --case is needed: {grid_store} holds 4 cases; give "
+                       "cup_radius_mm=VALUE, friction=VALUE or a case id (hipstudy query "
+                       f"{grid_store}).\n")
 
 
 def test_wav_into_stdout_is_a_whole_wav_and_says_so_on_stderr(grid_store, tmp_path):

@@ -201,8 +201,10 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
                               "case's values."), None
     rows = np.flatnonzero(np.isfinite(np.asarray(case["ay"].values, dtype=float)))
     if rows.size < MIN_PANEL_SAMPLES:
-        note = ("No time series stored for this case (it failed before producing samples)."
-                if rows.size == 0 else
+        note = ("No figure or audio: a failed case's results are not results, so the store "
+                "reads its time series as NaN (hipstudy.open_study(STORE, mask=False) reads "
+                "them up to the failure)." if rows.size == 0 and row["status"] == "failed"
+                else "No time series stored for this case." if rows.size == 0 else
                 f"Only {rows.size} samples stored for this case (at "
                 f"{ds.attrs['layout']['sample_rate_hz']:g} Hz): too few for its figure "
                 f"and audio (at least {MIN_PANEL_SAMPLES}).")

@@ -101,7 +101,7 @@ from hipstudy.config.units import key_unit
 from hipstudy.errors import DamagedStoreError, StoreError
 from hipstudy.study import objectstore
 from hipstudy.study.objectstore import Location, is_remote, location, zarr_store
-from hipstudy.variables import BOOKKEEPING
+from hipstudy.variables import ANALYSIS_TEXTS, BOOKKEEPING
 from hipstudy.variables import CASE_WALL_TIME as WALL_TIME_OUTPUT
 
 if TYPE_CHECKING:  # imported where used: `hipstudy status` reads a store without it
@@ -944,7 +944,9 @@ def open_study(path: str | Path, mask: bool = True,
         The store (e.g. ``results/demo.zarr``).
     mask : bool
         Set every numeric variable of a case that is not ``ok`` (failed or missing) to
-        NaN. With ``False``, failed cases keep their partial data (NaN past the failure).
+        NaN, and its response class and classification reason to ``""``. With ``False``,
+        failed cases keep their partial data (NaN past the failure) and the analysis of
+        it.
     variables : sequence of str, optional
         Only these variables (and ``status``); default: every one.
 
@@ -995,8 +997,12 @@ def open_study(path: str | Path, mask: bool = True,
     except Exception as exc:  # noqa: BLE001 - a damaged chunk, whatever the codec says
         name = next((n for n in numbers if not _readable(ds[n])), "a variable")
         raise cannot_read(path, name, exc) from None
+    # A masked failed case's analysis texts are blank like its NaN numbers: the
+    # "unresolved" of a trajectory cut short is no verdict.
     ds = ds.assign({**(values.where(ok) if mask else values).data_vars,
-                    **{n: lazy_text(path, n, ds[n].variable) for n in texts}})
+                    **{n: lazy_text(path, n, ds[n].variable,
+                                    status == "ok" if mask and n in ANALYSIS_TEXTS and
+                                    ds[n].dims == grid_dims else None) for n in texts}})
     series = [n for n, (dims, _) in stored.items() if "time" in dims]
     if series and (variables is None or set(variables) & set(series)):
         ds = ds.assign(_series_channels(path, grid_dims, status == "ok" if mask else None))

@@ -17,6 +17,7 @@ import zarr
 import hipstudy
 from hipstudy import open_study
 from hipstudy.study.lock import StoreLock
+from hipstudy.variables import RESPONSE_CLASSES
 from tests.study.conftest import TINY, hipstudy_env, run_cli
 
 VOLATILE = ("wall_time", "case_wall_time", "host", "run_id", "started_at", "finished_at",
@@ -78,6 +79,14 @@ def test_failing_case_is_recorded_and_others_succeed(tmp_path):
     assert list(ds.status.values) == ["ok", "failed"]
     assert "solver.min_step_s" in ds.error.values[1]
     assert np.isnan(ds.max_penetration.values[1])
+    # Its analysis texts read blank like its NaN numbers: the "unresolved" of a trajectory
+    # cut short at t = 0 ("too few samples") is no verdict; unmasked, it is still there.
+    assert list(ds.response_class.values) == [ds.response_class.values[0], ""]
+    assert ds.response_class.values[0] in RESPONSE_CLASSES
+    assert ds.classification_reason.values[1] == ""
+    raw = open_study(store, mask=False)
+    assert raw.response_class.values[1] == "unresolved"
+    assert raw.classification_reason.values[1] == "too few samples"
     # The ok case holds what the pipeline computes for it in this process, to the bit.
     direct = hipstudy.simulate(["solver.duration_s=0.005", "solver.min_step_s=1e-15"])
     assert ds.max_penetration.values[0] == direct["max_penetration"].item()

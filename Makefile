@@ -74,9 +74,10 @@ regimes: $(BIN)/.installed
 	$(BIN)/python reports/paper/findings.py regimes > reports/regimes/findings_numbers.md
 
 # The spatial model over cup orientation x microseparation (studies/cup_orientation.yaml,
-# 96 cases, ~10 min on 2 cores) and its report (reports/cup_orientation/). Per-case panels:
+# 96 cases, ~14 min on 2 cores) and its report (reports/cup_orientation/). Per-case panels:
 # the load line inside the cap, a steep cup, and both with 1 mm microseparation.
-CUP_CYCLES = solver.cycles=3 solver.record_cycles=1 analysis.section_cycles=2
+CUP_CYCLES = solver.cycles=3 solver.record_cycles=1 analysis.section_cycles=2 \
+    analysis.lyapunov_rtol=1e-4
 cup-orientation: $(BIN)/.installed
 	$(BIN)/hipstudy run --study cup_orientation
 	$(BIN)/hipstudy report results/cup_orientation.zarr --out reports/cup_orientation \
@@ -88,14 +89,24 @@ cup-orientation: $(BIN)/.installed
 	    study.store=results/cup_orientation_inplane.zarr
 	$(BIN)/hipstudy run -m --no-progress model=spatial \
 	    --zip case=implant.inclination_deg,implant.anteversion_deg,gait.microseparation_mm \
-	    implant.inclination_deg=45,65,45 implant.anteversion_deg=20,0,20 \
-	    gait.microseparation_mm=0,0,1 solver.cycles=10 solver.record_cycles=1 \
-	    analysis.section_cycles=9 study.store=results/cup_orientation_long.zarr
+	    implant.inclination_deg=45,65,45,40,60 implant.anteversion_deg=20,0,20,20,30 \
+	    gait.microseparation_mm=0,0,1,1,0 solver.cycles=10 solver.record_cycles=1 \
+	    analysis.section_cycles=9 analysis.lyapunov_rtol=1e-4 \
+	    study.store=results/cup_orientation_long.zarr
 	$(BIN)/hipstudy run -m --no-progress model=spatial implant.cup_radius_mm=25 \
 	    implant.clearance_mm=0.05 friction=dry initial=top $(CUP_CYCLES) solver.rtol=1e-7 \
 	    --zip case=implant.inclination_deg,implant.anteversion_deg,gait.microseparation_mm \
 	    implant.inclination_deg=65,65,40,45 implant.anteversion_deg=0,10,30,20 \
 	    gait.microseparation_mm=0,1,1,1 study.store=results/cup_orientation_rtol.zarr
+	$(BIN)/hipstudy run -m --no-progress model=spatial implant.inclination_deg=60 \
+	    implant.anteversion_deg=30 gait.microseparation_mm=0 solver.cycles=10 \
+	    solver.record_cycles=1 analysis.section_cycles=9 \
+	    --zip case=analysis.lyapunov_rtol,solver.rtol analysis.lyapunov_rtol=1e-5,1e-4,1e-6 \
+	    solver.rtol=1e-6,1e-7,1e-6 study.store=results/cup_orientation_chaos_check.zarr
+	$(BIN)/hipstudy query results/cup_orientation_chaos_check.zarr --format csv --vars \
+	    response_class,lyapunov_exponent,lyapunov_ci_halfwidth,floquet_multiplier,k_01,rim_contact_fraction,peak_rim_force \
+	    > reports/cup_orientation/chaos_check.csv
+	$(BIN)/python reports/cup_orientation/twin_check.py > reports/cup_orientation/twin_check.txt
 	$(BIN)/python reports/cup_orientation/comparisons.py
 	$(BIN)/python reports/cup_orientation/findings.py > reports/cup_orientation/findings_numbers.md
 

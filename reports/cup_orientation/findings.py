@@ -38,6 +38,8 @@ EXTRA = (
      "microseparation 0"),
     ("long_runs.csv", "Ten gait cycles of representative cases (classification)"),
     ("rtol_check.csv", "Artefact check: grid cases rerun at solver.rtol = 1e-7 (grid: 1e-6)"),
+    ("chaos_check.csv", "Artefact check of 60/30/0's positive exponent: ten cycles at other "
+     "tangent and solver tolerances (twin_check.txt: by a twin trajectory)"),
 )
 
 

@@ -368,7 +368,10 @@ def build_from_datasets(datasets: Sequence[xr.Dataset], names: Sequence[str],
     _write_audio(panels, audios, out_dir)
     total = sum(s.counts["total"] for s in sections)
     if cases is not None:
-        selection = f"Cases selected by --cases {cases!r}: {selected_total} of {total}."
+        # As one line: a selector continued over lines (a Makefile's backslashes) keeps
+        # their indentation, which pandas ignores and the sentence need not show.
+        shown = " ".join(cases.split())
+        selection = f"Cases selected by --cases {shown!r}: {selected_total} of {total}."
     else:
         selection = (f"{selected_total} of {total} cases, spread evenly over the grid "
                      f"(choose others with --cases).")

@@ -265,3 +265,16 @@ def test_cli_report_writes_the_page_and_refuses_a_non_store(grid_store: Path,
     bad = run_cli(["report", str(tmp_path), "--out", str(tmp_path / "bad")], tmp_path)
     assert bad.returncode != 0
     assert "hipstudy: error:" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_selector_continued_over_lines_is_echoed_on_one(grid_store: Path,
+                                                          tmp_path: Path) -> None:
+    # make regimes continues its --cases over lines with backslashes; the shell keeps the
+    # indentation inside the quotes, and the report echoed it ("and              clearance").
+    cases = "cup_radius_mm == 25 and \\\n        friction == 'dry'".replace("\\\n", "")
+    index = build_from_datasets([hipstudy.open_study(grid_store)], ["grid"],
+                                [str(grid_store)], tmp_path, cases=cases)
+    text = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert "Cases selected by --cases \"cup_radius_mm == 25 and friction == 'dry'\": 1 of 4." \
+        in text
+    assert index.is_file()

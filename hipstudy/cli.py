@@ -124,7 +124,8 @@ def _squeak_floor_m_s2(ds: object) -> float:
 
     loaded = yaml.safe_load(str(ds.config_yaml.values.item())) or {}
     floor = (loaded.get("analysis") or {}).get("squeak_floor_m_s2", 0.0)
-    return float(floor) if isinstance(floor, int | float) else 0.0
+    return float(floor) if isinstance(floor, int | float) and not isinstance(floor, bool) \
+        else 0.0
 
 
 def _summary_value(name: str, number: float, squeak_floor_m_s2: float = 0.0) -> str:
@@ -322,13 +323,16 @@ def cmd_wav(args: argparse.Namespace) -> int:
         raise StoreError(f"--out {args.out}: {parent} is a file, not a directory; give a file "
                          "name in a directory.")
     ds = open_study(args.store)
-    if args.case is None and grid_dims(ds):
+    dims = grid_dims(ds)
+    if args.case is None and ds.case_id.size > 1:
         raise StoreError(f"--case is needed: {args.store} holds {ds.case_id.size} cases; give "
-                         f"{', '.join(d + '=VALUE' for d in grid_dims(ds))} or a case id "
+                         f"{', '.join(d + '=VALUE' for d in dims)} or a case id "
                          f"(hipstudy query {args.store}).")
-    case = ds.isel(parse_selector(ds, args.case)) if args.case is not None else ds
+    case = (ds.isel(parse_selector(ds, args.case)) if args.case is not None
+            else ds.isel({d: 0 for d in dims}))
     if case.status.values.item() != "ok":
-        raise StoreError(f"--case {args.case}: the case is {case.status.values.item()}, "
+        which = f"--case {args.case}" if args.case is not None else args.store
+        raise StoreError(f"{which}: the case is {case.status.values.item()}, "
                          "there is no squeak to write.")
     from dask.local import get_sync
 
@@ -350,8 +354,9 @@ def cmd_wav(args: argparse.Namespace) -> int:
         # Normalised to its own peak, whatever motion there is plays as loud as a squeak.
         peak = float(np.max(np.abs(audio))) if audio.size else 0.0
         looped += (f"; no squeak peak above analysis.squeak_floor_m_s2 ({floor:g} m/s² RMS): "
-                   f"normalised to its own peak of {peak:.3g} m/s², the file plays what is "
-                   "left (impacts, broadband motion) as loud as a squeak")
+                   + (f"normalised to its own peak of {peak:.3g} m/s², the file plays what "
+                      "is left (impacts, broadband motion) as loud as a squeak" if peak > 0
+                      else "the band holds no motion, the file is silent"))
     # Into stdout itself (--out /dev/stdout > a.wav, or | sox ...), the line would be
     # written after the audio, into the file or the pipe: it goes to stderr then.
     print(f"{path}: vertical head acceleration, band {band[0]:g}-{band[1]:g} Hz, "
@@ -560,7 +565,7 @@ def build_parser() -> argparse.ArgumentParser:
     wav.add_argument("store")
     wav.add_argument("--case", metavar="SELECTOR",
                      help="dim=value,dim=value (every grid dim) or the case id; optional "
-                          "for a one-case store")
+                          "when the store holds one case")
     wav.add_argument("--out", required=True, metavar="FILE.wav")
     wav.set_defaults(handler=cmd_wav)
 

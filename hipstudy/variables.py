@@ -232,9 +232,9 @@ OUTPUTS: tuple[Output, ...] = (
 """Every per-case output, in Dataset order."""
 
 VARIABLES: dict[str, Output] = {v.name: v for v in OUTPUTS}
+"""The rows of :data:`OUTPUTS` by name."""
 ANALYSIS_TEXTS = tuple(v.name for v in OUTPUTS if v.dtype == "str" and v.source == "analysis")
 """The analysis's text results (the response class and its reason)."""
-"""The rows of :data:`OUTPUTS` by name."""
 
 KERNEL_CHANNELS: tuple[str, ...] = tuple(
     v.name for v in OUTPUTS if v.source == "kernel" and "planar" in v.models)

@@ -281,6 +281,8 @@ def squeak_spectrum(
     >>> bool(abs(s.dominant_frequency_hz - 1234.5) < 1.0)
     True
     """
+    if not min_amplitude >= 0.0:
+        raise ValueError(f"min_amplitude must be >= 0, got {min_amplitude}.")
     x, rate_hz = _uniform_series(values, sample_rate_hz, times_s)
     if x.ndim != 1 or x.size < 8:
         raise ValueError(f"values must be 1-D with at least 8 samples, got shape {x.shape}.")

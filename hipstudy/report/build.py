@@ -43,7 +43,6 @@ from hipstudy.report.content import (
 )
 from hipstudy.report.data import (
     MISSING,
-    case_config,
     case_dataset,
     case_geometry,
     case_label,
@@ -188,7 +187,7 @@ def _case_panel(ds: xr.Dataset, section: StudySection, row: pd.Series, prefix: s
         summary = f"status {row['status']}: {row['error'] or 'no error recorded'}"
     else:
         squeak = row["dominant_frequency_hz"]
-        floor = case_config(case).get("analysis.squeak_floor_m_s2", 0.0)
+        floor = case_geometry(case).squeak_floor_m_s2
         squeak_text = (f"{squeak:.0f} Hz" if np.isfinite(squeak) else
                        f"none in the band above {floor:g} m/s² RMS" if floor else
                        "none in the band")

@@ -96,7 +96,8 @@ def draw_spectrum(ax: Axes, case: xr.Dataset, band_hz: tuple[float, float] = DEF
     """Welch PSD of ẍ and ÿ with the case's stored squeak peaks marked.
 
     A positive ``floor_m_s2`` (``analysis.squeak_floor_m_s2``) is drawn as the PSD peak of
-    a tone of that RMS amplitude: lines below it are not squeak peaks.
+    a bin-centred tone of that RMS amplitude: lines well below it are not squeak peaks (an
+    off-bin tone peaks up to 1.4 dB lower, the Hann scalloping the peak refinement undoes).
     """
     rate = sample_rate_hz(case)
     curves = []
@@ -106,11 +107,14 @@ def draw_spectrum(ax: Axes, case: xr.Dataset, band_hz: tuple[float, float] = DEF
         keep = (spectrum.frequencies_hz >= band_hz[0]) & (spectrum.frequencies_hz <= band_hz[1])
         curves.append((spectrum.frequencies_hz[keep], spectrum.psd[keep], colour, label))
     floor_psd = floor_m_s2**2 / spectrum.enbw_hz if floor_m_s2 > 0.0 else np.nan
-    # The axis spans the spectrum analysis's dynamic range (and the floor): a component
+    # The axis spans 120 dB below the band's strongest bin (and the floor): a component
     # that is zero to rounding (ẍ of a symmetric case) lies along the bottom instead of
-    # stretching the axis over 300 decades.
+    # stretching the axis over 300 decades; with no motion at all, the floor alone sets it.
     top = max((float(np.max(c[1])) for c in curves if c[1].size), default=0.0)
-    bottom = np.nanmin([top * DYNAMIC_RANGE, floor_psd / 10.0]) if top > 0 else np.nan
+    levels = [v for v in (top, floor_psd) if np.isfinite(v) and v > 0]
+    bottom = top * DYNAMIC_RANGE if top > 0 else np.nan
+    if np.isfinite(floor_psd):
+        bottom = np.nanmin([bottom, floor_psd / (10.0 if top > 0 else 1000.0)])
     for freqs, psd, colour, label in curves:
         shown = np.maximum(psd, bottom if np.isfinite(bottom) else np.finfo(float).tiny)
         ax.plot(freqs, shown, lw=0.8, color=colour, label=label)
@@ -119,7 +123,7 @@ def draw_spectrum(ax: Axes, case: xr.Dataset, band_hz: tuple[float, float] = DEF
                    label=f"squeak floor: a {floor_m_s2:g} m/s² RMS tone")
     log_scale(ax.yaxis)  # plain-text decades: the report draws with text.parse_math off
     if np.isfinite(bottom):
-        ax.set_ylim(bottom, max(top, floor_psd if np.isfinite(floor_psd) else top) * 10.0)
+        ax.set_ylim(bottom, max(levels) * 10.0)
     peaks = np.asarray(case["peak_frequency"].values, dtype=float) if (
         "peak_frequency" in case.variables) else np.array([])
     peaks = peaks[np.isfinite(peaks)]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 
+import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -158,3 +159,38 @@ def test_a_second_swept_axis_stands_side_by_side_in_the_bifurcation_diagram():
     # -1/3, 0, +1/3 of 0.04 mm; neighbouring values stay apart.
     assert xs == pytest.approx([0.02 - 0.04 / 3, 0.02, 0.02 + 0.04 / 3,
                                 0.1 - 0.04 / 3, 0.1, 0.1 + 0.04 / 3], rel=1e-12)
+
+
+def test_the_spectrum_panel_draws_the_squeak_floor_and_spans_the_analysis_range():
+    # The floor is drawn as the PSD peak of a bin-centred tone of that RMS amplitude
+    # (amplitude^2 / ENBW, Hann over 0.1 s segments: 15 Hz), and the axis spans 120 dB below
+    # the strongest bin, not the ~300 decades to a component that is zero to rounding; a
+    # case with no motion in the band gets an axis around the floor alone.
+    import xarray as xr
+
+    import hipstudy
+    from hipstudy.report.case_figures import draw_spectrum
+    from hipstudy.report.style import new_figure, styled
+
+    case = hipstudy.simulate(["solver.duration_s=0.2"])
+    still = case.copy()
+    still["ax"] = xr.zeros_like(case["ax"])
+    still["ay"] = xr.zeros_like(case["ay"])
+
+    @styled
+    def draw(data):
+        fig = new_figure(4, 3)
+        draw_spectrum(fig.subplots(), data, floor_m_s2=1e-3)
+        return fig
+
+    for data in (case, still):
+        ax = draw(data).axes[0]
+        floor = [line for line in ax.get_lines() if line.get_linestyle() == ":"]
+        assert len(floor) == 1 and floor[0].get_label().startswith("squeak floor: a 0.001")
+        assert floor[0].get_ydata()[0] == pytest.approx(1e-6 / 15.0, rel=1e-3)
+        low, high = ax.get_ylim()
+        strongest = max(np.max(line.get_ydata()) for line in ax.get_lines()[:2])
+        if data is case:
+            assert low == pytest.approx(strongest * 1e-12, rel=1e-6) and high > strongest
+        else:
+            assert (low, high) == pytest.approx((1e-6 / 15.0 / 1000.0, 1e-6 / 15.0 * 10.0))

@@ -194,8 +194,8 @@ def test_failed_and_missing_cases_are_reported_not_plotted(grid_store: Path,
     assert sorted(summary["status"]) == ["failed", "missing", "ok", "ok"]
     # The failed case's panel says why it has no figure (it used to claim the case had
     # failed before producing samples, when the store only read them as NaN).
-    index = build_from_datasets([ds], ["edited"], ["edited"], tmp_path / "failed",
-                                cases="status == 'failed'")
+    build_from_datasets([ds], ["edited"], ["edited"], tmp_path / "failed",
+                        cases="status == 'failed'")
     markdown = (tmp_path / "failed" / "report.md").read_text(encoding="utf-8")
     assert ("No figure or audio: a failed case's results are not results, so the store "
             "reads its time series as NaN") in markdown

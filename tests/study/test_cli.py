@@ -176,6 +176,16 @@ def test_wav_of_a_case_without_squeak_says_what_the_file_plays(tmp_path):
     assert rate == 44100 and np.max(np.abs(pcm)) == pytest.approx(0.9 * 32767, rel=0.01)
 
 
+def test_wav_of_a_failed_one_case_store_names_the_store(tmp_path):
+    # Without --case the sentence named "--case None".
+    store = tmp_path / "failed.zarr"
+    done = run_cli(["run", "solver.min_step_s=1e-6", *TINY, f"study.store={store}"], tmp_path)
+    assert done.returncode == 1, done.stderr
+    message = _bad(tmp_path, ["wav", str(store), "--out", "a.wav"])
+    assert message == (f"hipstudy: error: {store}: the case is failed, there is no squeak to "
+                       "write.\n")
+
+
 def test_wav_of_a_grid_store_needs_its_case(grid_store, tmp_path):
     message = _bad(tmp_path, ["wav", str(grid_store), "--out", "a.wav"])
     assert message == (f"hipstudy: error: --case is needed: {grid_store} holds 4 cases; give "

@@ -349,7 +349,7 @@ def cmd_wav(args: argparse.Namespace) -> int:
     path = write_audio(audio, WAV_RATE_HZ, args.out, min_duration_s=WAV_MIN_S)
     motion_s = ay.size / rate_hz
     looped = f", looped to at least {WAV_MIN_S:g} s of audio" if motion_s < WAV_MIN_S else ""
-    floor = _squeak_floor_m_s2(case)
+    floor = float(cfg.analysis.get("squeak_floor_m_s2", 0.0))  # 0: stored before the key
     if floor > 0.0 and not np.isfinite(float(case.dominant_frequency.values)):
         # Normalised to its own peak, whatever motion there is plays as loud as a squeak.
         peak = float(np.max(np.abs(audio))) if audio.size else 0.0
